@@ -92,7 +92,7 @@ def test_is2_alone_tracks_a_velocity_step(cfg):
 
     rjb = np.asarray(heli_core_params(cfg)["suspension_point"])
     opt = cfg.inverse
-    dt_h = opt.dt / math.ceil(opt.dt / (tr.period / 36))
+    dt_h = opt.dt / math.ceil(opt.dt / (tr.period / opt.is2_steps_per_passage))
     st = _State(t=0.0, xs=None, rj1=None, u1=None, xh=tr.state.copy(), uh=tr.controls.copy(),
                 jac=None, xc=None)
     v_com = np.array([11.0, 0.0, 0.0])
@@ -178,3 +178,109 @@ def test_cli_bad_maneuver_file(tmp_path, capsys):
     err = capsys.readouterr().err
     assert err.startswith("helitow: error: ") and "radius" in err and err.count("\n") == 1
     assert not out.exists()
+
+
+def test_non_converging_step_stops_with_time_and_cause_and_keeps_results(cfg, short_path,
+                                                                        tmp_path, capsys):
+    """IS2 allowed one Newton iteration at an unreachable tolerance: the run stops at the
+    step that failed, names it, and keeps (and writes) what was computed before."""
+    bad = cfg.replace(inverse={"max_iter_is2": 1, "tol_is2": 1e-12})
+    res = inverse.inverse_simulate(bad, load_maneuver(short_path))
+    assert not res.success
+    assert res.message.startswith("stopped at t = ") and "IS2 did not converge" in res.message
+    assert res.t.size >= 1 and np.all(np.isfinite(res.arrays["x"]))
+    s = res.summary()
+    assert not s["complete"] and s["verdict"] == "not feasible"
+    assert any("incomplete" in r for r in s["reasons"])
+    cfgf = tmp_path / "c.toml"
+    cfgf.write_text("[inverse]\nmax_iter_is2 = 1\ntol_is2 = 1e-12\n")
+    out = tmp_path / "o"
+    assert main(["run", str(short_path), "--out", str(out), "--config", str(cfgf)]) == 1
+    err = capsys.readouterr().err
+    assert "IS2 did not converge" in err and "partial results written" in err
+    assert not json.loads((out / "summary.json").read_text())["complete"]
+    assert helitow.load_result(out / "result.npz").message == res.message
+
+
+def test_diverging_coupled_run_names_time_block_and_state(cfg, short_path, monkeypatch):
+    """The coupled model flown at 25 ms, above the rotor's and the cable's stable steps
+    (the step guard bypassed): the run stops with the time, the block and the state that
+    went non-finite, and keeps the finite part."""
+    monkeypatch.setattr(inverse, "coupled_step", lambda c, dt, v: dt / 8)
+    monkeypatch.setattr(inverse, "check_step", lambda c, dt, v: None)
+    res = inverse.inverse_simulate(cfg, load_maneuver(short_path))
+    assert not res.success
+    assert res.message.startswith("stopped at t = ")
+    assert "coupled simulation diverged at t = " in res.message, res.message
+    import re
+
+    assert re.search(r"(heli|cable|sonar) state '\w+' \(index \d+\) became non-finite",
+                     res.message), res.message
+    assert np.all(np.isfinite(res.arrays["x"]))
+
+
+def test_callback_interrupt_keeps_partial_result(cfg, short_path):
+    def stop(t, t_end):
+        if t >= 1.0 - 1e-9:
+            raise KeyboardInterrupt
+
+    with pytest.raises(KeyboardInterrupt) as ei:
+        inverse.inverse_simulate(cfg, load_maneuver(short_path), callback=stop)
+    res = ei.value.result
+    assert not res.success and res.message.startswith("interrupted at t = 1.0 s")
+    assert res.t[-1] == pytest.approx(1.0)
+
+
+def test_ctrl_c_on_the_command_line_writes_partial_results(tmp_path):
+    """A real SIGINT to `helitow run` once its progress bar shows (on a terminal): exit 130,
+    the outputs written and marked incomplete, no temporary files left."""
+    import os
+    import pty
+    import select
+    import signal
+    import subprocess
+    import sys
+    import time
+
+    long = tmp_path / "long.toml"
+    long.write_text('speed = 10.0\naltitude = 50.0\n[[segment]]\nkind = "straight"\n'
+                    'duration = 120.0\n')
+    out = tmp_path / "o"
+    master, slave = pty.openpty()
+    proc = subprocess.Popen([sys.executable, "-m", "helitow.cli", "run", str(long), "--out",
+                             str(out)], stdout=subprocess.DEVNULL, stderr=slave)
+    os.close(slave)
+    seen = b""
+    deadline = time.monotonic() + 120.0
+    try:
+        while b"%" not in seen and time.monotonic() < deadline:
+            if select.select([master], [], [], 1.0)[0]:
+                seen += os.read(master, 4096)
+        assert b"%" in seen, seen
+        proc.send_signal(signal.SIGINT)
+        rc = proc.wait(timeout=60)
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+        os.close(master)
+    assert rc == 130
+    s = json.loads((out / "summary.json").read_text())
+    assert not s["complete"] and s["message"].startswith("interrupted at t = ")
+    assert 0.0 < s["t_end_s"] < 120.0
+    assert not [p for p in out.iterdir() if p.name.startswith(".tmp")]
+    res = helitow.load_result(out / "result.npz")
+    assert not res.success and res.t[-1] == pytest.approx(s["t_end_s"])
+
+
+def test_load_result_in_a_fresh_process_gives_the_inverse_result(runs, tmp_path):
+    import subprocess
+    import sys
+
+    path = tmp_path / "r.npz"
+    runs["all"].save(path)
+    code = ("import helitow, sys; r = helitow.load_result(sys.argv[1]); "
+            "print(type(r).__name__, r.sonar_error.max())")
+    out = subprocess.run([sys.executable, "-c", code, str(path)], capture_output=True,
+                         text=True, check=True).stdout.split()
+    assert out[0] == "InverseResult"
+    assert float(out[1]) == pytest.approx(runs["all"].sonar_error.max(), rel=1e-12)

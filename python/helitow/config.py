@@ -259,8 +259,9 @@ class Inverse:
     longitudinal cyclic, lateral cyclic and collective); each loop can be switched off.
     is1_targets [s]: look-ahead times of IS1's sonar targets (multiples of dt, the largest
     settle_is1); is1_preview: IS1 runs settle_is2 ahead of IS2; is2_blend: fraction of the
-    coupled rigid-body state blended into IS2's SM1 state per step; feedback_substeps: the
-    feedback is recomputed this many times per step."""
+    coupled rigid-body state blended into IS2's SM1 state per step; is2_steps_per_passage:
+    RK4 steps of IS2's SM1 per blade passage 2π/(4Ω); feedback_substeps: the feedback is
+    recomputed this many times per step."""
 
     dt: float = _f(">0", "s")
     settle_is1: float = _f(">0", "s")
@@ -272,6 +273,7 @@ class Inverse:
     settle_is2: float = _f(">0", "s")
     tol_is2: float = _f(">0", "m/s")
     max_iter_is2: int = _f("int>=1")
+    is2_steps_per_passage: int = _f("int>=1")
     is2_blend: float = _f("[0,1]")
     guidance: bool = _f("bool")
     guidance_gain: float = _f(">=0", "1/s")

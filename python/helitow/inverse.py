@@ -440,7 +440,7 @@ def inverse_simulate(config: Config, maneuver: Maneuver, *, turbulence: str | No
     check_step(cfg, dt_c, man.speed)
     dt_sm2 = opt.dt / math.ceil(opt.dt / min(cfg.simulation.dt,
                                              sm2.stable_step(man.speed) * 0.999))
-    dt_h = opt.dt / math.ceil(opt.dt / (heli.period / 36) - 1e-9)
+    dt_h = opt.dt / math.ceil(opt.dt / (heli.period / opt.is2_steps_per_passage) - 1e-9)
     n = cfg.cable.n_elements
     nh = len(HELI_STATE_NAMES)
     steps_c = int(round(opt.dt / dt_c))

@@ -98,6 +98,8 @@ def load_result(path: str | os.PathLike[str]) -> Result:
         header = json.loads(str(data["header"]))
         arrays = {k[len("array_"):]: data[k] for k in data.files if k.startswith("array_")}
         t = data["t"]
+    if header["kind"] == "inverse":
+        from . import inverse  # noqa: F401  (registers InverseResult)
     cls = _REGISTRY.get(header["kind"], Result)
     obj = cls.__new__(cls)
     Result.__init__(obj, t, arrays, header["labels"], success=header["success"],
