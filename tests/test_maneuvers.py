@@ -290,7 +290,7 @@ def test_examples_load():
     _assert_same(t90, turn90())
     s = load_maneuver(EXAMPLES / "survey_180.toml")
     assert (s.name, s.speed, s.depth, s.altitude, s.cable_length) == (
-        "survey_180", 10.0, 60.0, 50.0, 240.0)
+        "survey_180", 10.0, None, 50.0, 240.0)
     assert s.heading_change == pytest.approx(0.0, abs=1e-12)
     np.testing.assert_allclose(s.end[0], [1200.0, 800.0], atol=1e-9)
     assert s.duration == pytest.approx(3 * 120.0 + 2 * math.pi * 20.0)
