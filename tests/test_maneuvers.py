@@ -30,7 +30,7 @@ def _all_maneuvers():
         "turn90_left": turn90(depth=15.0, right=False, start=(30.0, -40.0), heading=1.0),
         "turn180": turn180(depth=15.0, speed=5.0, radius=120.0),
         "turn180_left": turn180(depth=15.0, right=False, heading=-2.5),
-        "survey": load_maneuver(EXAMPLES / "survey_180.toml"),
+        "survey": load_maneuver(EXAMPLES / "survey_180.toml").with_depth(16.0),
         "mixed": Maneuver(speed=7.5, depth=10.0, segments=(
             Segment.straight(length=50.0), Segment.turn(80.0, angle_deg=-30.0),
             Segment.turn(150.0, angle_deg=400.0), Segment.straight(0.0),
