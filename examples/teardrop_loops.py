@@ -2,7 +2,8 @@
 off in turn, the paper's story (seed §3.4 and §4): without the guidance term the
 suspension point's error grows to metres; without the attitude feedback the fully coupled
 run diverges; with both it stays on the path. Then the default scheme, without and with
-moderate turbulence.
+moderate turbulence, and with turbulence but no position feedback (the drift the seed's
+second feedback term removes).
 
 "seed scheme": one IS1 target at ΔT1 with ε_r = 0.5 m, IS2 asked for v_J,des(t) on its own
 open-loop SM1 (the seed's §3.2-3.3), the feedback recomputed 4 times per inverse step.
@@ -12,7 +13,7 @@ several IS1 targets, IS2's state blended toward the coupled state).
 Prints one row per run and writes errors.png (sonar and suspension-point errors against
 time, every run) and the default run's result.npz and plots.
 
-Run: python examples/teardrop_loops.py [--out DIR]   (about 4 minutes)
+Run: python examples/teardrop_loops.py [--out DIR]   (about 4-5 minutes)
 """
 
 import argparse
@@ -35,6 +36,7 @@ RUNS = (
     ("seed scheme, no attitude feedback", {**SEED, "attitude_feedback": False}, None),
     ("default", {}, None),
     ("default, moderate turbulence", {}, "moderate"),
+    ("default, moderate, no position feedback", {"position_feedback": False}, "moderate"),
 )
 
 
@@ -43,16 +45,16 @@ def main(out: str) -> None:
     man = teardrop()
     os.makedirs(out, exist_ok=True)
     fig, (a1, a2) = plt.subplots(2, 1, figsize=(9, 7), sharex=True)
-    print(f"{'run':36s} {'ended':>12s} {'sonar RMS':>10s} {'sonar max':>10s} "
+    print(f"{'run':40s} {'ended':>12s} {'sonar RMS':>10s} {'sonar max':>10s} "
           f"{'hook max':>9s}  [m]")
     for label, kw, turb in RUNS:
         res = inverse_simulate(cfg.replace(inverse=kw), man, turbulence=turb, seed=0)
         s = res.summary()
         ended = "completed" if res.success else f"t = {res.t[-1]:.1f} s"
-        print(f"{label:36s} {ended:>12s} {s['sonar_error_rms_m']:10.2f} "
+        print(f"{label:40s} {ended:>12s} {s['sonar_error_rms_m']:10.2f} "
               f"{s['sonar_error_max_m']:10.2f} {s['hook_error_max_m']:9.2f}")
         if not res.success:
-            print(f"{'':36s} {res.message}")
+            print(f"{'':40s} {res.message}")
         a1.semilogy(res.t, np.maximum(res.sonar_error, 1e-3), label=label)
         a2.semilogy(res.t, np.maximum(res.hook_error, 1e-3), label=label)
         if label == "default":
