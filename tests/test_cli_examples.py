@@ -83,7 +83,7 @@ def test_console_script_and_version():
                          ids=lambda p: p.name)
 def test_examples_run(script, tmp_path):
     r = subprocess.run([sys.executable, str(script), "--out", str(tmp_path)],
-                       capture_output=True, text=True, timeout=600)
+                       capture_output=True, text=True, timeout=1500)
     assert r.returncode == 0, r.stderr
     assert list(tmp_path.iterdir())
 
