@@ -208,6 +208,7 @@ def test_diverging_coupled_run_names_time_block_and_state(cfg, short_path, monke
     went non-finite, and keeps the finite part."""
     monkeypatch.setattr(inverse, "coupled_step", lambda c, dt, v: dt / 8)
     monkeypatch.setattr(inverse, "check_step", lambda c, dt, v: None)
+    monkeypatch.setattr(helitow.coupled, "check_step", lambda c, dt, v: None)
     res = inverse.inverse_simulate(cfg, load_maneuver(short_path))
     assert not res.success
     assert res.message.startswith("stopped at t = ")
@@ -284,3 +285,26 @@ def test_load_result_in_a_fresh_process_gives_the_inverse_result(runs, tmp_path)
                          text=True, check=True).stdout.split()
     assert out[0] == "InverseResult"
     assert float(out[1]) == pytest.approx(runs["all"].sonar_error.max(), rel=1e-12)
+
+
+def test_coupled_step_is_chosen_stable_and_an_unstable_one_is_refused(cfg):
+    """The coupled RK4 step divides δt, is below T/36 and the cable's stable step, and
+    shrinks with N (the cable's highest mode ω_n = 2(N/L0)√(EA/m′)); asking for a step
+    above the limit is a ConfigError naming it."""
+    from helitow.coupled import coupled_initial_state, coupled_step, simulate_coupled
+    from helitow.errors import ConfigError
+
+    steps = {n: coupled_step(cfg.replace(cable={"n_elements": n}), 0.2, 10.0)
+             for n in (6, 24, 96)}
+    period = 2.0 * math.pi / (4 * cfg.helicopter.main_rotor.omega)
+    assert steps[6] == steps[24] > steps[96]  # the rotor's T/36 rules up to N ~ 40
+    for n, dt in steps.items():
+        assert abs(0.2 / dt - round(0.2 / dt)) < 1e-9 and dt <= period / 36
+        c = cfg.cable
+        wn = 2.0 * n / c.length * math.sqrt(c.axial_stiffness / c.mass_per_length)
+        assert dt < 2.0 / wn
+    tow, tr = helitow.trim(cfg, 10.0)
+    x0 = coupled_initial_state(cfg, tow, tr)
+    with pytest.raises(ConfigError, match=r"dt = 0\.02 s is above the stable RK4 step"):
+        simulate_coupled(cfg, x0, tr.controls, 0.2, dt=0.02)
+    simulate_coupled(cfg, x0, tr.controls, 0.2, dt=steps[6])  # the chosen one runs

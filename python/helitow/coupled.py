@@ -70,9 +70,13 @@ def simulate_coupled(config: Config, x0, controls, duration: float, *, t0: float
     at the helicopter, one per RK4 step, or None. Returns (x_final, samples, aux) with
     aux columns: cable force on the helicopter (3) NED [N], suspension point (3) [m],
     main- and tail-rotor power [W]. Raises SimulationError naming the time, block and
-    state if it diverges."""
+    state if it diverges. A ``dt`` above the stable step (``check_step``) raises
+    ConfigError."""
     model = coupled_model(config)
-    dt = coupled_step(config) if dt is None else dt
+    if dt is None:
+        dt = coupled_step(config)
+    else:
+        check_step(config, dt, config.flight.speed)
     n = int(round(duration / dt))
     g = np.zeros((1, 3)) if gusts is None else np.ascontiguousarray(gusts, dtype=float)
     env = config.environment
