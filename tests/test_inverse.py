@@ -259,7 +259,14 @@ def test_ctrl_c_on_the_command_line_writes_partial_results(tmp_path):
                 seen += os.read(master, 4096)
         assert b"%" in seen, seen
         proc.send_signal(signal.SIGINT)
-        rc = proc.wait(timeout=60)
+        stop = time.monotonic() + 120.0
+        while proc.poll() is None and time.monotonic() < stop:  # keep draining the pty, or
+            if select.select([master], [], [], 0.5)[0]:         # the child blocks writing
+                try:
+                    seen += os.read(master, 4096)
+                except OSError:
+                    break
+        rc = proc.wait(timeout=30)
     finally:
         if proc.poll() is None:
             proc.kill()

@@ -112,12 +112,18 @@ def _write_text(path: str, text: str) -> None:
 
 
 def _progress_bar(label: str):
+    last = [""]
+
     def cb(done: float, total: float):
         if not sys.stderr.isatty():
             return
         frac = 0.0 if total <= 0 else min(1.0, done / total)
         n = int(30 * frac)
-        sys.stderr.write(f"\r{label} [{'#' * n}{'.' * (30 - n)}] {100 * frac:5.1f}%")
+        bar = f"\r{label} [{'#' * n}{'.' * (30 - n)}] {100 * frac:5.1f}%"
+        if bar == last[0]:  # redraw only when it changes
+            return
+        last[0] = bar
+        sys.stderr.write(bar)
         if frac >= 1.0:
             sys.stderr.write("\n")
         sys.stderr.flush()
