@@ -248,8 +248,11 @@ def test_ctrl_c_on_the_command_line_writes_partial_results(tmp_path):
                     'duration = 120.0\n')
     out = tmp_path / "o"
     master, slave = pty.openpty()
+    # the default SIGINT action in the child: a shell's background job (and so a CI runner)
+    # may start with SIGINT ignored, and Python then installs no KeyboardInterrupt handler
     proc = subprocess.Popen([sys.executable, "-m", "helitow.cli", "run", str(long), "--out",
-                             str(out)], stdout=subprocess.DEVNULL, stderr=slave)
+                             str(out)], stdout=subprocess.DEVNULL, stderr=slave,
+                            preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
     os.close(slave)
     seen = b""
     deadline = time.monotonic() + 120.0
