@@ -115,7 +115,7 @@ impl<A: SectionAero> OdeSystem for CoupledSystem<'_, A> {
 mod tests {
     use super::*;
     use crate::cable::{CableParams, DragModel, Env};
-    use crate::heli::model::testing::uh60;
+    use crate::heli::fixture::uh60;
     use crate::math::M3;
     use crate::sonar::{SonarParams, Surface, SurfaceKind};
 

@@ -591,8 +591,8 @@ pub fn tail_rotor_air_velocity(inp: &AirframeInput, p: &AirframeParams) -> V3 {
 
 #[cfg(test)]
 mod tests {
-    use super::super::tables::uh60_csv::{self as csv, t1, t2};
     use super::*;
+    use crate::heli::fixture::{self as csv, t1, t2};
 
     const KT: f64 = 0.514444;
 

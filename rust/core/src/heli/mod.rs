@@ -1,5 +1,6 @@
 //! Sub-model SM1: the UH-60A helicopter (seed §2.1), GenHel-type, 25 states.
 pub mod airframe;
+pub mod fixture;
 pub mod main_rotor;
 pub mod model;
 pub mod tables;

@@ -386,87 +386,10 @@ impl Airfoil {
     }
 }
 
-/// Parse a header-less CSV into (flat row-major values, nrows, ncols); blank fields are
-/// NaN. For tests.
-#[cfg(test)]
-pub(crate) fn parse_csv(text: &str) -> (Vec<f64>, usize, usize) {
-    let mut data = Vec::new();
-    let mut nrows = 0;
-    let mut ncols = 0;
-    for line in text.lines().map(str::trim).filter(|l| !l.is_empty()) {
-        let row: Vec<f64> = line
-            .split(',')
-            .map(|f| {
-                let f = f.trim();
-                if f.is_empty() {
-                    f64::NAN
-                } else {
-                    f.parse().unwrap()
-                }
-            })
-            .collect();
-        if nrows == 0 {
-            ncols = row.len();
-        }
-        assert_eq!(row.len(), ncols, "ragged CSV");
-        data.extend(row);
-        nrows += 1;
-    }
-    (data, nrows, ncols)
-}
-
-/// The packaged UH-60A tables (python/helitow/data/uh60/), for tests.
-#[cfg(test)]
-pub(crate) mod uh60_csv {
-    pub const CZ: &str =
-        include_str!("../../../../python/helitow/data/uh60/SC1095_CR-166309_cz.csv");
-    pub const CX: &str =
-        include_str!("../../../../python/helitow/data/uh60/SC1095_CR-166309_cx.csv");
-    pub const FULL: &str =
-        include_str!("../../../../python/helitow/data/uh60/SC1095_CR-166309.csv");
-    pub const FUS_ALFWF: &str =
-        include_str!("../../../../python/helitow/data/uh60/uh60_aero_fuselage_alfwf.csv");
-    pub const FUS_PSIWF: &str =
-        include_str!("../../../../python/helitow/data/uh60/uh60_aero_fuselage_psiwf.csv");
-    pub const FUS_PSIWF2: &str =
-        include_str!("../../../../python/helitow/data/uh60/uh60_aero_fuselage_psiwf2.csv");
-    pub const EKXWF: &str =
-        include_str!("../../../../python/helitow/data/uh60/uh60_fuselage_chipmr_ekxwf.csv");
-    pub const EKZWF: &str =
-        include_str!("../../../../python/helitow/data/uh60/uh60_fuselage_chipmr_ekzwf.csv");
-    pub const STAB_H: &str =
-        include_str!("../../../../python/helitow/data/uh60/uh60_aero_stab_h.csv");
-    pub const STAB_V: &str =
-        include_str!("../../../../python/helitow/data/uh60/uh60_aero_stab_v.csv");
-    pub const H_F_DOWNWASH: &str =
-        include_str!("../../../../python/helitow/data/uh60/uh60_stab_h_f_downwash.csv");
-    pub const H_MR_DOWNWASH: &str =
-        include_str!("../../../../python/helitow/data/uh60/uh60_stab_h_mr_downwash.csv");
-    pub const H_MR_INPLANE: &str =
-        include_str!("../../../../python/helitow/data/uh60/uh60_stab_h_mr_inplane.csv");
-    pub const H_PRESS_LOSS: &str =
-        include_str!("../../../../python/helitow/data/uh60/uh60_stab_h_press_loss.csv");
-    pub const V_F_SIDEWASH: &str =
-        include_str!("../../../../python/helitow/data/uh60/uh60_stab_v_f_sidewash.csv");
-    pub const V_PRESS_LOSS: &str =
-        include_str!("../../../../python/helitow/data/uh60/uh60_stab_v_press_loss.csv");
-
-    use super::{parse_csv, Table1, Table2};
-
-    pub fn t1(text: &str) -> Table1 {
-        let (d, r, c) = parse_csv(text);
-        Table1::from_flat(r, c, &d).unwrap()
-    }
-
-    pub fn t2(text: &str, y: &[f64]) -> Table2 {
-        let (d, r, c) = parse_csv(text);
-        Table2::from_flat(r, c, &d, y).unwrap()
-    }
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::heli::fixture::{self as uh60_csv, parse_csv};
 
     fn sc1095() -> Airfoil {
         let (cz, n, _) = parse_csv(uh60_csv::CZ);
