@@ -92,7 +92,7 @@ def test_is2_alone_tracks_a_velocity_step(cfg):
 
     rjb = np.asarray(heli_core_params(cfg)["suspension_point"])
     opt = cfg.inverse
-    dt_h = opt.dt / math.ceil(opt.dt / (tr.period / opt.is2_steps_per_passage))
+    dt_h = inverse._is2_step_size(opt, tr.period)
     st = _State(t=0.0, xs=None, rj1=None, u1=None, xh=tr.state.copy(), uh=tr.controls.copy(),
                 jac=None, xc=None)
     v_com = np.array([11.0, 0.0, 0.0])

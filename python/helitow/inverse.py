@@ -351,6 +351,12 @@ def _hook_velocity(xh: np.ndarray, rjb: np.ndarray) -> np.ndarray:
     return t_ib @ (xh[0:3] + np.cross(xh[3:6], rjb))
 
 
+def _is2_step_size(opt, period: float) -> float:
+    """IS2's SM1 RK4 step [s]: the largest that divides δt and is below
+    period / is2_steps_per_passage (period: one blade passage [s])."""
+    return opt.dt / math.ceil(opt.dt / (period / opt.is2_steps_per_passage) - 1e-9)
+
+
 def _is2_step(model, st: _State, v_com, tension, rjb, opt, dt_h: float):
     """One IS2 step: Newton on the controls, then advance SM1 by δt."""
     n2 = int(round(opt.settle_is2 / dt_h))
@@ -440,7 +446,7 @@ def inverse_simulate(config: Config, maneuver: Maneuver, *, turbulence: str | No
     check_step(cfg, dt_c, man.speed)
     dt_sm2 = opt.dt / math.ceil(opt.dt / min(cfg.simulation.dt,
                                              sm2.stable_step(man.speed) * 0.999))
-    dt_h = opt.dt / math.ceil(opt.dt / (heli.period / opt.is2_steps_per_passage) - 1e-9)
+    dt_h = _is2_step_size(opt, heli.period)
     n = cfg.cable.n_elements
     nh = len(HELI_STATE_NAMES)
     steps_c = int(round(opt.dt / dt_c))
