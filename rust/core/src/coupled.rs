@@ -114,58 +114,15 @@ impl<A: SectionAero> OdeSystem for CoupledSystem<'_, A> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::cable::{CableParams, DragModel, Env};
+    use crate::cable::DragModel;
+    use crate::fixture;
     use crate::heli::fixture::uh60;
-    use crate::math::M3;
-    use crate::sonar::{SonarParams, Surface, SurfaceKind};
 
     fn sm2() -> Sm2Params {
-        let cable = CableParams {
-            length: 240.0,
-            n_elements: 6,
-            diameter: 0.008,
-            mass_per_length: 0.25,
-            axial_stiffness: 3.4e6,
-            damping: CableParams::damping_from_ratio(0.8, 240.0, 6, 3.4e6, 0.25),
-            drag_coefficient: 1.5,
-            drag_model: DragModel::AblowSchechter,
-            air_drag: true,
-        };
-        let s = |x: f64, y: f64, z: f64, a: f64, ar: f64, k| Surface {
-            position: V3::new(x, y, z),
-            area: a,
-            aspect_ratio: ar,
-            kind: k,
-        };
-        let sonar = SonarParams::new(
-            450.0,
-            M3::from_diagonal(&V3::new(3.5, 150.0, 150.0)),
-            0.0982,
-            0.25,
-            V3::new(0.0, 0.0, -0.25),
-            1.0,
-            0.025,
-            2.0 * std::f64::consts::PI,
-            0.8,
-            0.35,
-            0.35,
-            vec![
-                s(0.05, 0.2, 0.0, 0.06, 3.0, SurfaceKind::Wing),
-                s(0.05, -0.2, 0.0, 0.06, 3.0, SurfaceKind::Wing),
-                s(-1.096, 0.1, 0.065, 0.03, 2.67, SurfaceKind::Horizontal),
-                s(-1.096, -0.1, 0.065, 0.03, 2.67, SurfaceKind::Horizontal),
-                s(-1.096, 0.0, -0.225, 0.04, 2.0, SurfaceKind::Vertical),
-            ],
-        )
-        .unwrap();
         Sm2Params {
-            env: Env {
-                gravity: 9.80665,
-                rho_air: 1.225,
-                rho_water: 1025.0,
-            },
-            cable,
-            sonar,
+            env: fixture::env(),
+            cable: fixture::cable(6, 0.8, DragModel::AblowSchechter),
+            sonar: fixture::sonar(),
         }
     }
 

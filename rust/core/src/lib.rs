@@ -9,6 +9,7 @@
 
 pub mod cable;
 pub mod coupled;
+pub mod fixture;
 pub mod heli;
 pub mod math;
 pub mod path;

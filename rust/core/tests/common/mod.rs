@@ -1,84 +1,17 @@
-//! Shared set-up for the integration tests: the baseline parameters of
-//! `python/helitow/data/default.toml` (each number's source is given there) and small helpers.
+//! Shared set-up for the integration tests: the crate's baseline fixture
+//! (`helitow_core::fixture`, the numbers of `python/helitow/data/default.toml`) and small
+//! helpers.
 //!
 //! Every test binary includes this module with `mod common;` and uses only part of it.
 #![allow(dead_code)]
+#![allow(unused_imports)]
 
-use helitow_core::math::{M3, V3};
-use helitow_core::{CableParams, DragModel, Env, SonarParams, Surface, SurfaceKind};
-
-/// Standard gravity [m/s²] (default.toml `[environment] gravity`).
-pub const G: f64 = 9.80665;
-/// Sea water [kg/m³].
-pub const RHO_W: f64 = 1025.0;
-/// ISA sea-level air [kg/m³].
-pub const RHO_A: f64 = 1.225;
-
-/// Baseline cable (default.toml `[cable]`).
-pub const L0: f64 = 240.0;
-pub const D: f64 = 0.008;
-pub const M_PRIME: f64 = 0.25;
-pub const EA: f64 = 3.4e6;
-pub const CD: f64 = 1.5;
-
-pub fn env() -> Env {
-    Env {
-        gravity: G,
-        rho_air: RHO_A,
-        rho_water: RHO_W,
-    }
-}
-
-/// The baseline cable with `n` elements, damping ratio `zeta` and the given drag model.
-pub fn cable(n: usize, zeta: f64, model: DragModel) -> CableParams {
-    CableParams {
-        length: L0,
-        n_elements: n,
-        diameter: D,
-        mass_per_length: M_PRIME,
-        axial_stiffness: EA,
-        damping: CableParams::damping_from_ratio(zeta, L0, n, EA, M_PRIME),
-        drag_coefficient: CD,
-        drag_model: model,
-        air_drag: true,
-    }
-}
+pub use helitow_core::fixture::*;
+use helitow_core::math::V3;
 
 /// Submerged weight per unit length of the baseline cable, (m′ − ρ_w A) g [N/m].
 pub fn submerged_weight_per_length() -> f64 {
     (M_PRIME - RHO_W * std::f64::consts::PI * D * D / 4.0) * G
-}
-
-/// The baseline sonar (default.toml `[sonar]`), with its five surfaces.
-pub fn sonar() -> SonarParams {
-    let s = |x: f64, y: f64, z: f64, area: f64, ar: f64, kind: SurfaceKind| Surface {
-        position: V3::new(x, y, z),
-        area,
-        aspect_ratio: ar,
-        kind,
-    };
-    let surfaces = vec![
-        s(0.05, 0.2, 0.0, 0.06, 3.0, SurfaceKind::Wing),
-        s(0.05, -0.2, 0.0, 0.06, 3.0, SurfaceKind::Wing),
-        s(-1.096, 0.1, 0.065, 0.03, 2.67, SurfaceKind::Horizontal),
-        s(-1.096, -0.1, 0.065, 0.03, 2.67, SurfaceKind::Horizontal),
-        s(-1.096, 0.0, -0.225, 0.04, 2.0, SurfaceKind::Vertical),
-    ];
-    SonarParams::new(
-        450.0,
-        M3::from_diagonal(&V3::new(3.5, 150.0, 150.0)),
-        0.0982,
-        0.25,
-        V3::new(0.0, 0.0, -0.25),
-        1.0,
-        0.025,
-        2.0 * std::f64::consts::PI,
-        0.8,
-        0.35,
-        0.35,
-        surfaces,
-    )
-    .expect("baseline inertia is invertible")
 }
 
 /// Node j (0 … N) position of a cable state with given end points.
