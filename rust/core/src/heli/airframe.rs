@@ -592,26 +592,11 @@ pub fn tail_rotor_air_velocity(inp: &AirframeInput, p: &AirframeParams) -> V3 {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::heli::fixture::{self as csv, t1, t2};
 
     const KT: f64 = 0.514444;
 
     fn tables() -> AirframeTables {
-        AirframeTables {
-            fus_alpha: t1(csv::FUS_ALFWF),
-            fus_psi: t1(csv::FUS_PSIWF),
-            fus_psi_lift: t1(csv::FUS_PSIWF2),
-            fus_ekx: t2(csv::EKXWF, &A1_BREAKPOINTS),
-            fus_ekz: t2(csv::EKZWF, &A1_BREAKPOINTS),
-            stab_coef: t1(csv::STAB_H),
-            stab_eta: t1(csv::H_PRESS_LOSS),
-            stab_eps: t1(csv::H_F_DOWNWASH),
-            stab_ekx: t2(csv::H_MR_INPLANE, &A1_BREAKPOINTS),
-            stab_ekz: t2(csv::H_MR_DOWNWASH, &A1_BREAKPOINTS),
-            fin_coef: t1(csv::STAB_V),
-            fin_eta: t1(csv::V_PRESS_LOSS),
-            fin_sidewash: t1(csv::V_F_SIDEWASH),
-        }
+        crate::heli::fixture::airframe_tables()
     }
 
     fn geometry() -> AirframeGeometry {

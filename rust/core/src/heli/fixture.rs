@@ -140,11 +140,9 @@ pub fn uh60() -> HeliParams<Airfoil> {
     uh60_with(airfoil())
 }
 
-/// The UH-60A parameter set with another section model.
-pub fn uh60_with<A: SectionAero>(section: A) -> HeliParams<A> {
-    let cg = CG;
-    let rotor = main_rotor(Quadrature::Gauss(8), cg);
-    let tables = AirframeTables {
+/// The CR-166309 fuselage, stabilator and fin tables.
+pub fn airframe_tables() -> AirframeTables {
+    AirframeTables {
         fus_alpha: t1(FUS_ALFWF),
         fus_psi: t1(FUS_PSIWF),
         fus_psi_lift: t1(FUS_PSIWF2),
@@ -158,7 +156,14 @@ pub fn uh60_with<A: SectionAero>(section: A) -> HeliParams<A> {
         fin_coef: t1(STAB_V),
         fin_eta: t1(V_PRESS_LOSS),
         fin_sidewash: t1(V_F_SIDEWASH),
-    };
+    }
+}
+
+/// The UH-60A parameter set with another section model.
+pub fn uh60_with<A: SectionAero>(section: A) -> HeliParams<A> {
+    let cg = CG;
+    let rotor = main_rotor(Quadrature::Gauss(8), cg);
+    let tables = airframe_tables();
     let geo = AirframeGeometry {
         cg,
         fuselage_ref: [345.5, 234.0, 0.0],
