@@ -7,6 +7,7 @@ from __future__ import annotations
 
 import helitow._core as _core
 
+from .animate import animate
 from .campaign import run_campaign
 from .config import Config, load_config
 from .errors import ConfigError, HelitowError, SimulationError, TrimError
@@ -79,6 +80,7 @@ __all__ = [
     "trim_turn",
     "TurnTrim",
     "run_campaign",
+    "animate",
 ]
 
 

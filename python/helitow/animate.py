@@ -296,8 +296,8 @@ class _Frames:
         self.s, self.view, self.elev = s, view, elev
         self.fig = Figure(figsize=size, dpi=dpi)
         self.canvas = FigureCanvasAgg(self.fig)
-        ax = self.fig.add_axes((0.0, 0.06, 1.0, 0.78), projection="3d",
-                               computed_zorder=False)
+        ax: Any = self.fig.add_axes((0.0, 0.06, 1.0, 0.78), projection="3d",
+                                    computed_zorder=False)  # an Axes3D
         ax.patch.set_visible(False)  # the titles above stay visible
         self.ax = ax
         ax.view_init(elev=elev, azim=azim)
@@ -327,9 +327,9 @@ class _Frames:
         line("air", color="0.2", lw=1.4, zorder=3, label="cable in the air, nodes")
         line("anodes", color="0.2", ls="none", marker="o", ms=3, zorder=3)
         line("drop_h", color="tab:red", ls=":", lw=1.0, zorder=3)
-        size = "" if view.glyph == 1.0 else f", drawn x{view.glyph:.1f}"
+        scaled = "" if view.glyph == 1.0 else f", drawn x{view.glyph:.1f}"
         line("fus", color="tab:red", lw=3.0, zorder=3, solid_capstyle="round",
-             label=f"helicopter: nose dot, rotor disc{size}")
+             label=f"helicopter: nose dot, rotor disc{scaled}")
         line("nose", color="tab:red", ls="none", marker="o", ms=4, zorder=3)
         line("disc", color="tab:red", lw=0.8, zorder=3)
         self.lines = lines
@@ -431,7 +431,8 @@ def _write_mp4(frames: _Frames, idx: np.ndarray, fps: float, path: str,
                progress: Callable[[float, float], None] | None) -> None:
     from matplotlib.animation import FFMpegWriter
 
-    writer = FFMpegWriter(fps=fps, codec="libx264", extra_args=["-pix_fmt", "yuv420p"])
+    writer = FFMpegWriter(fps=fps, codec="libx264",  # type: ignore[arg-type]  # (float)
+                          extra_args=["-pix_fmt", "yuv420p"])
     with writer.saving(frames.fig, path, dpi=frames.fig.dpi):
         for j, k in enumerate(idx):
             frames.update(int(k))

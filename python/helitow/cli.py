@@ -70,7 +70,7 @@ HELI_TRIM_COLUMNS = (
 #: Options that take a value which may start with "-" (a negative number or a list that
 #: starts with one): argparse would read "-1,2" as an unknown option.
 _VALUE_OPTIONS = ("--speeds", "--speeds-kt", "--heading-deg", "--depth", "--weight-kg",
-                  "--seed", "--n-elements", "--speed", "--radii")
+                  "--seed", "--n-elements", "--speed", "--radii", "--elev", "--azim")
 
 
 class CliError(HelitowError):
@@ -411,6 +411,34 @@ def cmd_run(args: argparse.Namespace) -> int:
     return _run_inverse(args, load_maneuver(args.maneuver))
 
 
+def cmd_animate(args: argparse.Namespace) -> int:
+    """``helitow animate DIR``: the run's result.npz as a GIF or MP4."""
+    from .animate import animate
+
+    if not os.path.exists(args.dir):
+        raise CliError(f"DIR: {args.dir}: no such directory")
+    if not os.path.isdir(args.dir):
+        raise CliError(f"DIR: {args.dir} is not a directory (give the --out DIR of "
+                       f"'helitow teardrop' or 'helitow run')")
+    for name, v in (("--fps", args.fps), ("--speedup", args.speedup), ("--dpi", args.dpi)):
+        _finite(v, name, positive=True)
+    _finite(args.elev, "--elev")
+    _finite(args.azim, "--azim")
+    if args.every is not None and args.every < 1:
+        raise CliError(f"--every: must be an integer >= 1, got {args.every}")
+    if args.out is not None and os.path.isdir(args.out):
+        raise CliError(f"--out: {args.out} is a directory; give a file name")
+    try:
+        path = animate(args.dir, args.out, fmt=args.format, fps=args.fps,
+                       speedup=args.speedup, every=args.every, view=args.view, dpi=args.dpi,
+                       elev=args.elev, azim=args.azim, progress=_progress_bar("animate"))
+    except OSError as e:
+        where = e.filename or args.out or args.dir
+        raise CliError(f"--out: cannot write {where}: {e.strerror or e}") from None
+    print(f"wrote {path} ({os.path.getsize(path) / 1e6:.1f} MB)")
+    return 0
+
+
 def cmd_config(args: argparse.Namespace) -> int:
     if args.config is None:
         sys.stdout.write(default_config_text())
@@ -495,6 +523,37 @@ def _add_inverse(sub: Any, common: _Parser) -> None:
 
 
 
+def _add_animate(sub: Any, common: _Parser) -> None:
+    a = sub.add_parser("animate", parents=[common], help="animation of a run's result.npz "
+                       "(GIF, or MP4 with ffmpeg)", description="Animate the result.npz of "
+                       "'helitow teardrop/run --out DIR': the helicopter, the cable's nodes "
+                       "and the sonar in 3-D with the desired path and the sea surface.")
+    a.add_argument("dir", metavar="DIR", help="a run's output directory (holds result.npz)")
+    a.add_argument("--out", default=None, metavar="FILE",
+                   help="output file (default DIR/animation.gif or .mp4)")
+    a.add_argument("--format", choices=("gif", "mp4"), default=None,
+                   help="gif (Pillow) or mp4 (needs ffmpeg); default: from --out, else gif")
+    a.add_argument("--fps", type=float, default=15.0, metavar="F",
+                   help="frames per second of the animation (default 15)")
+    pace = a.add_mutually_exclusive_group()
+    pace.add_argument("--speedup", type=float, default=None, metavar="S",
+                      help="simulated seconds per animation second (default 10)")
+    pace.add_argument("--every", type=int, default=None, metavar="K",
+                      help="one frame per K stored samples instead of --speedup")
+    a.add_argument("--view", choices=("chase", "follow", "fixed"), default="chase",
+                   help="chase: a box following the system, the camera at the cable's "
+                        "right side (default); follow: the same box, the camera fixed; "
+                        "fixed: the whole run")
+    a.add_argument("--dpi", type=float, default=100.0, metavar="D",
+                   help="resolution (the frame is 8 x 5.4 in; default 100)")
+    a.add_argument("--elev", type=float, default=22.0, metavar="DEG",
+                   help="camera elevation [deg] (default 22)")
+    a.add_argument("--azim", type=float, default=None, metavar="DEG",
+                   help="camera azimuth [deg] (matplotlib's, default -60; chase: from the "
+                        "cable's right side towards aft, default 20)")
+    a.set_defaults(func=cmd_animate)
+
+
 def _parser() -> argparse.ArgumentParser:
     from .turn_trim import add_trim_turn_parser  # steady-turn trims (issue 12)
 
@@ -506,6 +565,7 @@ def _parser() -> argparse.ArgumentParser:
     _add_trim_heli(sub, common)
     _add_inverse(sub, common)
     add_trim_turn_parser(sub, [common])
+    _add_animate(sub, common)
     c = sub.add_parser("config", parents=[common], help="print the default configuration "
                        "(or the merged one with --config)", description="Print the packaged "
                        "default configuration with its sources, or, with --config, the "
