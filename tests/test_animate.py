@@ -177,6 +177,23 @@ def test_cli_writes_the_animation(run_dir, tmp_path, capsys):
     assert _frames(out)[0] == 3
 
 
+def test_one_frame_as_png(res, run_dir, tmp_path, capsys):
+    out = helitow.animate(res, tmp_path / "f.png", at=1.05, dpi=50)
+    with Image.open(out) as im:
+        assert im.format == "PNG" and im.size == (400, 270)
+    s = anim._scene(res)
+    fr = anim._Frames(s, anim._view(s, "chase", 20.0), dpi=50, elev=22.0, azim=20.0)
+    fr.update(int(np.argmin(np.abs(res.t - 1.05))))
+    assert fr.stamp.get_text().startswith("t =    1.0 s")  # the nearest sample
+    assert main(["animate", str(run_dir), "--format", "png", "--out",
+                 str(tmp_path / "g.png")]) == 0
+    capsys.readouterr()
+    assert main(["animate", str(run_dir), "--at", "nan"]) == 2
+    assert "--at: must be a finite number" in capsys.readouterr().err
+    with pytest.raises(anim.AnimationError, match="at: the time of a single frame"):
+        helitow.animate(res, tmp_path / "x.gif", at=1.0)
+
+
 @pytest.mark.skipif(not anim.ffmpeg_available(), reason="ffmpeg is not installed")
 def test_mp4_with_ffmpeg(res, tmp_path):
     out = helitow.animate(res, tmp_path / "a.mp4", every=5)

@@ -32,7 +32,8 @@ from .states import StateLayout
 __all__ = ["animate", "AnimationError", "FORMATS", "VIEWS", "ffmpeg_available",
            "frame_indices"]
 
-FORMATS = ("gif", "mp4")
+#: "png" is one frame (``at``), for a figure.
+FORMATS = ("gif", "mp4", "png")
 #: "follow": a box of fixed size centred between the suspension point and the sonar, the
 #: camera fixed; "chase": the same box, the camera turning with the cable so that it is
 #: seen from its right side (``azim`` then from the cable's right, degrees towards aft);
@@ -386,7 +387,8 @@ class _Frames:
         extra = ("" if s.cable_length is None
                  else f"  cable {s.cable_length[k]:6.1f} m")
         self.stamp.set_text(f"t = {s.t[k]:6.1f} s  sonar depth {-s.sonar[2, k]:5.1f} m  "
-                            f"tension {s.tension[k] / 1e3:5.1f} kN{extra}")
+                            f"tension {s.tension[k] / 1e3:5.1f} kN  bank "
+                            f"{math.degrees(s.euler[0, k]):5.1f} deg{extra}")
 
     def rgb(self) -> np.ndarray:
         """The current frame as an (h, w, 3) uint8 array: the static parts (titles, legend,
@@ -425,6 +427,14 @@ def _write_gif(frames: _Frames, idx: np.ndarray, fps: float, path: str,
     durations[-1] = max(ms, 1500)  # hold the last frame (the verdict) a moment
     images[0].save(path, format="GIF", save_all=True, append_images=images[1:],
                    duration=durations, loop=0, optimize=False, disposal=1)
+
+
+def _write_png(frames: _Frames, idx: np.ndarray, fps: float, path: str,
+               progress: Callable[[float, float], None] | None) -> None:
+    from PIL import Image
+
+    frames.update(int(idx[0]))
+    Image.fromarray(frames.rgb()).save(path, format="PNG")
 
 
 def _write_mp4(frames: _Frames, idx: np.ndarray, fps: float, path: str,
@@ -477,14 +487,15 @@ def _format_of(out: str | None, fmt: str | None) -> str:
 def animate(result_or_dir: Any, out: str | os.PathLike[str] | None = None, *,
             fmt: str | None = None, fps: float = 15.0, speedup: float | None = None,
             every: int | None = None, view: str = "chase", dpi: float = 100.0,
-            elev: float = 22.0, azim: float | None = None,
+            elev: float = 22.0, azim: float | None = None, at: float | None = None,
             progress: Callable[[float, float], None] | None = None) -> str:
     """Render an inverse simulation to an animation; returns the path written.
 
     ``result_or_dir``: an :class:`~helitow.results.InverseResult`, a ``result.npz`` or the
     directory holding one. ``out``: the file to write (atomically, mode ``0o666 &
     ~umask``); None: ``animation.<fmt>`` in the result's directory. ``fmt``: "gif"
-    (Pillow) or "mp4" (ffmpeg); None: from ``out``'s extension, else "gif". ``fps``:
+    (Pillow), "mp4" (ffmpeg) or "png" (the one frame nearest the time ``at`` [s], default
+    the last sample); None: from ``out``'s extension, else "gif". ``fps``:
     frames per animation second; ``speedup``: simulated seconds per animation second
     (default 10), or ``every``: one frame per ``every`` stored samples (the playback then
     runs at ``every * dt * fps`` simulated seconds per second); the last sample is always
@@ -512,8 +523,17 @@ def animate(result_or_dir: Any, out: str | os.PathLike[str] | None = None, *,
     if os.path.isdir(outs):
         raise AnimationError(f"out: {outs} is a directory; give a file name")
     scene = _scene(res)
-    idx = frame_indices(scene.t, fps, speedup, every)
+    if at is not None and not (isinstance(at, (int, float)) and math.isfinite(at)):
+        raise AnimationError(f"at: must be a finite time in seconds, got {at!r}")
+    if at is not None and fmt != "png":
+        raise AnimationError(f"at: the time of a single frame, for the format 'png' only "
+                             f"(not {fmt!r})")
+    if fmt == "png":
+        idx = np.array([scene.t.size - 1 if at is None
+                        else int(np.argmin(np.abs(scene.t - at)))])
+    else:
+        idx = frame_indices(scene.t, fps, speedup, every)
     frames = _Frames(scene, _view(scene, view, azim), dpi=dpi, elev=elev, azim=azim)
-    write = _write_gif if fmt == "gif" else _write_mp4
+    write = {"gif": _write_gif, "mp4": _write_mp4, "png": _write_png}[fmt]
     atomic_write(outs, lambda tmp: write(frames, idx, fps, tmp, progress))
     return outs

@@ -70,7 +70,7 @@ HELI_TRIM_COLUMNS = (
 #: Options that take a value which may start with "-" (a negative number or a list that
 #: starts with one): argparse would read "-1,2" as an unknown option.
 _VALUE_OPTIONS = ("--speeds", "--speeds-kt", "--heading-deg", "--depth", "--weight-kg",
-                  "--seed", "--n-elements", "--speed", "--radii", "--elev", "--azim")
+                  "--seed", "--n-elements", "--speed", "--radii", "--elev", "--azim", "--at")
 
 
 class CliError(HelitowError):
@@ -424,6 +424,7 @@ def cmd_animate(args: argparse.Namespace) -> int:
         _finite(v, name, positive=True)
     _finite(args.elev, "--elev")
     _finite(args.azim, "--azim")
+    _finite(args.at, "--at")
     if args.every is not None and args.every < 1:
         raise CliError(f"--every: must be an integer >= 1, got {args.every}")
     if args.out is not None and os.path.isdir(args.out):
@@ -431,7 +432,8 @@ def cmd_animate(args: argparse.Namespace) -> int:
     try:
         path = animate(args.dir, args.out, fmt=args.format, fps=args.fps,
                        speedup=args.speedup, every=args.every, view=args.view, dpi=args.dpi,
-                       elev=args.elev, azim=args.azim, progress=_progress_bar("animate"))
+                       elev=args.elev, azim=args.azim, at=args.at,
+                       progress=_progress_bar("animate"))
     except OSError as e:
         where = e.filename or args.out or args.dir
         raise CliError(f"--out: cannot write {where}: {e.strerror or e}") from None
@@ -530,9 +532,12 @@ def _add_animate(sub: Any, common: _Parser) -> None:
                        "and the sonar in 3-D with the desired path and the sea surface.")
     a.add_argument("dir", metavar="DIR", help="a run's output directory (holds result.npz)")
     a.add_argument("--out", default=None, metavar="FILE",
-                   help="output file (default DIR/animation.gif or .mp4)")
-    a.add_argument("--format", choices=("gif", "mp4"), default=None,
-                   help="gif (Pillow) or mp4 (needs ffmpeg); default: from --out, else gif")
+                   help="output file (default DIR/animation.gif, .mp4 or .png)")
+    a.add_argument("--format", choices=("gif", "mp4", "png"), default=None,
+                   help="gif (Pillow), mp4 (needs ffmpeg) or png (one frame, see --at); "
+                        "default: from --out, else gif")
+    a.add_argument("--at", type=float, default=None, metavar="T",
+                   help="png: the time of the frame [s] (default: the end of the run)")
     a.add_argument("--fps", type=float, default=15.0, metavar="F",
                    help="frames per second of the animation (default 15)")
     pace = a.add_mutually_exclusive_group()
