@@ -199,3 +199,13 @@ def test_mp4_with_ffmpeg(res, tmp_path):
     out = helitow.animate(res, tmp_path / "a.mp4", every=5)
     with open(out, "rb") as fh:
         assert fh.read(12)[4:8] == b"ftyp"
+
+
+def test_help_is_plain_text(capsys):
+    with pytest.raises(SystemExit) as e:
+        main(["animate", "--help"])
+    assert e.value.code == 0
+    text = capsys.readouterr().out
+    assert text.startswith("usage: helitow animate") and "`" not in text
+    for opt in ("--out", "--format", "--fps", "--speedup", "--every", "--view", "--at"):
+        assert opt in text
