@@ -137,6 +137,21 @@ def test_parked_nodes_and_a_cable_length_series(res, tmp_path):
     assert _frames(helitow.animate(winch, tmp_path / "w.gif", every=5))[0] == 3
 
 
+def test_samples_that_are_not_finite_are_left_out(res, tmp_path):
+    """A run that diverged may end on a non-finite state: the frames stop before it."""
+    x = res.arrays["x"].copy()
+    x[:, -2:] = np.nan
+    sonar = res.arrays["sonar"].copy()
+    sonar[:, -2:] = np.inf
+    bad = InverseResult(res.t, {**res.arrays, "x": x, "sonar": sonar}, res.labels,
+                        metadata=res.metadata)
+    assert anim._scene(bad).t.size == res.t.size - 2
+    assert _frames(helitow.animate(bad, tmp_path / "nan.gif", view="chase", every=4))[0] == 3
+    x[:] = np.nan
+    with pytest.raises(anim.AnimationError, match="no sample with finite positions"):
+        helitow.animate(bad, tmp_path / "nan.gif")
+
+
 def test_bad_input_names_the_problem(res, run_dir, tmp_path, capsys, monkeypatch):
     def err(*argv):
         assert main(["animate", *argv]) == 2

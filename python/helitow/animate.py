@@ -157,14 +157,30 @@ def _scene(res: Result) -> _Scene:
     man = res.metadata.get("maneuver", {})
     name = man.get("name", "") if isinstance(man, dict) else ""
     n = cfg.get("cable", {}).get("n_elements", lay.n_elements)
-    return _Scene(
+    return _finite_samples(_Scene(
         t=res.t, heli=_enu(x[lay.heli_position]), euler=res.euler, hook=_enu(res.hook),
         nodes=np.stack([_enu(x[ix]) for ix in lay.node_position]) if lay.n_elements > 1
         else np.zeros((0, 3, res.t.size)),
         sonar=_enu(res.sonar), sonar_des=_enu(res.sonar_des),
         tension=np.linalg.norm(res.tension, axis=0), cable_length=length,
         rotor_radius=radius, title=f"{name or 'inverse simulation'} (N = {n})",
-        verdict=_verdict_line(res))
+        verdict=_verdict_line(res)))
+
+
+def _finite_samples(s: _Scene) -> _Scene:
+    """The scene without the samples whose positions or attitude are not finite (the last
+    step of a run that diverged)."""
+    arrays = [s.heli, s.euler, s.hook, s.sonar, s.sonar_des, s.nodes.reshape(-1, s.t.size)]
+    ok = np.all([np.isfinite(a).all(axis=0) for a in arrays], axis=0) & np.isfinite(s.t)
+    if ok.all():
+        return s
+    if not ok.any():
+        raise AnimationError("result: no sample with finite positions to draw")
+    return _Scene(t=s.t[ok], heli=s.heli[:, ok], euler=s.euler[:, ok], hook=s.hook[:, ok],
+                  nodes=s.nodes[:, :, ok], sonar=s.sonar[:, ok], sonar_des=s.sonar_des[:, ok],
+                  tension=s.tension[ok],
+                  cable_length=None if s.cable_length is None else s.cable_length[ok],
+                  rotor_radius=s.rotor_radius, title=s.title, verdict=s.verdict)
 
 
 def _cable_points(s: _Scene, k: int) -> np.ndarray:
