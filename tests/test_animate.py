@@ -1,12 +1,12 @@
 """``helitow animate``: a short inverse run rendered to a GIF (frame count, timing, mode),
 the cable geometry (split at the sea surface, parked nodes) and the input errors."""
 
-import importlib
 import math
 import os
 import stat
 
 import helitow
+import helitow.animation as anim
 import numpy as np
 import pytest
 from helitow.cli import main
@@ -14,8 +14,6 @@ from helitow.maneuvers import Maneuver, Segment
 from helitow.results import InverseResult
 from helitow.states import StateLayout
 from PIL import Image
-
-anim = importlib.import_module("helitow.animate")  # the module (helitow.animate is the function)
 
 
 @pytest.fixture(scope="module")

@@ -7,7 +7,7 @@ from __future__ import annotations
 
 import helitow._core as _core
 
-from .animate import animate
+from .animation import animate
 from .campaign import run_campaign
 from .config import Config, load_config
 from .errors import ConfigError, HelitowError, SimulationError, TrimError

@@ -413,7 +413,7 @@ def cmd_run(args: argparse.Namespace) -> int:
 
 def cmd_animate(args: argparse.Namespace) -> int:
     """``helitow animate DIR``: the run's result.npz as a GIF or MP4."""
-    from .animate import animate
+    from .animation import animate
 
     if not os.path.exists(args.dir):
         raise CliError(f"DIR: {args.dir}: no such directory")
