@@ -1,6 +1,7 @@
 """Desired sonar paths (helitow.maneuvers): continuity, constant speed, curvature, the
 teardrop of seed Table 1, TOML round trip and every ConfigError."""
 
+import dataclasses
 import math
 import pathlib
 
@@ -619,3 +620,270 @@ def test_to_toml_round_trips_any_name(tmp_path):
     f = tmp_path / "n.toml"
     f.write_text(m.to_toml(), encoding="utf-8")
     assert load_maneuver(f) == m
+
+
+# ------------------------------------------------------------- issue 12: clothoid turns
+
+def _numeric_path(seg, n=400_001):
+    """An independent oracle: heading by the trapezoid rule on the curvature, then the
+    position by the trapezoid rule on (cos, sin) of the heading, on a fine grid."""
+    d = seg.distance(1.0)
+    s = np.linspace(0.0, d, n)
+    k = seg.curvature(s)
+    psi = np.concatenate([[0.0], np.cumsum(0.5 * (k[1:] + k[:-1]) * np.diff(s))])
+    c, sn = np.cos(psi), np.sin(psi)
+    x = np.concatenate([[0.0], np.cumsum(0.5 * (c[1:] + c[:-1]) * np.diff(s))])
+    y = np.concatenate([[0.0], np.cumsum(0.5 * (sn[1:] + sn[:-1]) * np.diff(s))])
+    return s, x, y, psi
+
+
+@pytest.mark.parametrize("seg", [
+    Turn(140.0, -2.5, entry=60.0, exit=35.0),
+    Turn(300.0, 0.8, entry=80.0),
+    Turn(50.0, 3.0, exit=40.0),
+    Turn(100.0, 1.0, entry=100.0, exit=100.0),  # no arc left: all clothoid
+    Turn(120.0, -1.5, entry=50.0).after(1.0 / 300.0),  # a curvature reversal
+], ids=["both", "entry", "exit", "no-arc", "reversal"])
+def test_clothoid_pose_matches_an_independent_quadrature(seg):
+    s, x, y, psi = _numeric_path(seg)
+    pick = np.linspace(0, s.size - 1, 57).astype(int)
+    px, py, ppsi = seg.pose(s[pick], 0.0, 0.0, 0.0)
+    # the trapezoid rule's error is ~ h^2 d^2/12 |kappa|^2 ~ 1e-8 m here
+    np.testing.assert_allclose(px, x[pick], rtol=0, atol=2e-7)
+    np.testing.assert_allclose(py, y[pick], rtol=0, atol=2e-7)
+    np.testing.assert_allclose(ppsi, psi[pick], rtol=0, atol=1e-9)
+    # the end heading law: the transitions do not change the heading change
+    assert ppsi[-1] == pytest.approx(seg.heading_change, abs=1e-12)
+    # a unit-speed curve: the chord steps add up to the arc length (less ~ kappa^2 h^2/24)
+    fx, fy, _ = seg.pose(s[::100], 0.0, 0.0, 0.0)
+    assert np.sum(np.hypot(np.diff(fx), np.diff(fy))) == pytest.approx(s[-1], rel=1e-7)
+
+
+def test_clothoid_entry_follows_the_series_of_the_euler_spiral():
+    """From straight flight, kappa = s / A^2 with A^2 = R L_e, heading theta = s^2/(2 A^2):
+    x = s sum (-1)^n theta^2n / ((4n+1)(2n)!), y = s sum (-1)^n theta^(2n+1) /
+    ((4n+3)(2n+1)!) (the Fresnel integrals' power series: s - s^5/(40 A^4) + ...)."""
+    r, le = 150.0, 90.0
+    seg = Turn(r, 2.0, entry=le)
+    a2 = r * le
+    s = np.linspace(0.0, le, 31)
+    x, y, psi = seg.pose(s, 0.0, 0.0, 0.0)
+    th = s**2 / (2 * a2)
+    xs = s * sum((-1) ** n * th ** (2 * n) / ((4 * n + 1) * math.factorial(2 * n))
+                 for n in range(10))
+    ys = s * sum((-1) ** n * th ** (2 * n + 1) / ((4 * n + 3) * math.factorial(2 * n + 1))
+                 for n in range(10))
+    np.testing.assert_allclose(x, xs, rtol=0, atol=1e-11)
+    np.testing.assert_allclose(y, ys, rtol=0, atol=1e-11)
+    np.testing.assert_allclose(psi, th, rtol=1e-13)
+    # the arc after it: a circle of radius r about a centre fixed in the plane
+    sa = np.linspace(le, le + 0.5 * r, 9)
+    xa, ya, pa = seg.pose(sa, 0.0, 0.0, 0.0)
+    cx, cy = xa - r * np.sin(pa), ya + r * np.cos(pa)
+    np.testing.assert_allclose(cx, cx[0], atol=1e-9)
+    np.testing.assert_allclose(cy, cy[0], atol=1e-9)
+
+
+def test_clothoid_turn_lengths_and_curvature():
+    seg = Turn(200.0, math.radians(90.0), entry=50.0, exit=30.0)
+    k = 1.0 / 200.0
+    arc = (math.radians(90.0) - 0.5 * k * 50.0 - 0.5 * k * 30.0) * 200.0
+    assert seg.distance(10.0) == pytest.approx(50.0 + arc + 30.0)
+    assert seg.time(10.0) == pytest.approx(seg.distance(10.0) / 10.0)
+    np.testing.assert_allclose(seg.curvature(np.array([0.0, 25.0, 50.0, 60.0])),
+                               [0.0, 0.5 * k, k, k])
+    assert seg.curvature(np.array([seg.distance(1.0)]))[0] == pytest.approx(0.0, abs=1e-15)
+    assert seg.end_curvature == 0.0 and Turn(200.0, 1.0).end_curvature == k
+    s = np.linspace(0.0, seg.distance(1.0), 20001)
+    _, _, psi = seg.pose(s, 0.0, 0.0, 0.0)
+    # (at the kinks of kappa(s) the central difference is off by ~ slope * step / 4)
+    np.testing.assert_allclose(np.gradient(psi, s)[1:-1], seg.curvature(s)[1:-1], atol=2e-6)
+    # left: the mirror image
+    left = Turn(200.0, -math.radians(90.0), entry=50.0, exit=30.0)
+    xl, yl, pl = left.pose(s, 0.0, 0.0, 0.0)
+    xr, yr, pr = seg.pose(s, 0.0, 0.0, 0.0)
+    np.testing.assert_allclose((xl, yl, pl), (xr, -yr, -pr), atol=1e-12)
+
+
+def test_transitions_longer_than_the_angle_are_refused():
+    with pytest.raises(ConfigError, match="entry: the clothoid entry .* more than the turn's "
+                       "angle_deg = 10"):
+        Segment.turn(100.0, angle_deg=10.0, entry=20.0, exit=20.0)
+    Segment.turn(100.0, angle_deg=math.degrees(0.4), entry=40.0, exit=40.0)  # just fits
+    with pytest.raises(ConfigError, match=r"segment\[1\]\.entry: the clothoid entry"):
+        Maneuver(speed=10.0, depth=5.0, segments=(
+            Segment.turn(100.0, angle_deg=90.0), Segment.turn(100.0, angle_deg=10.0,
+                                                              entry=30.0)))
+    with pytest.raises(ConfigError, match="entry: must be >= 0"):
+        Segment.turn(100.0, angle_deg=10.0, entry=-1.0)
+
+
+def test_clothoid_maneuver_curvature_is_continuous():
+    for m in (teardrop(depth=20.0, clothoid=50.0), turn90(depth=10.0, clothoid=40.0)):
+        t = np.linspace(-3.0, m.duration + 3.0, 200_001)
+        k = m.curvature_at(t)
+        # continuous: no jump bigger than the largest slope times the step
+        assert np.max(np.abs(np.diff(k))) < 1e-5
+        # and the curvature is that of the sampled path: |dpsi/dt| / v
+        _, vel, psi = m.sample(t)
+        np.testing.assert_allclose(np.gradient(psi, t)[1:-1] / m.speed, k[1:-1], atol=1e-6)
+    paper = teardrop(depth=20.0)
+    assert np.max(np.abs(np.diff(paper.curvature_at(np.linspace(0, 150, 20001))))) > 0.01
+
+
+def test_clothoid_teardrop_closes_and_tends_to_the_papers():
+    for length in (20.0, 50.0, 100.0):
+        m = teardrop(depth=20.0, clothoid=length)
+        assert m.heading_change == pytest.approx(-math.pi, abs=1e-12)
+        np.testing.assert_allclose(m.end[0], [0.0, 0.0], atol=1e-6)
+        # symmetric curvature along the path
+        s = np.linspace(0.0, m.length, 2001)
+        t = np.interp(s, np.cumsum(np.r_[0, np.full(2000, m.length / 2000)]),
+                      np.linspace(0.0, m.duration, 2001))
+        k = m.curvature_at(t)
+        np.testing.assert_allclose(k, k[::-1], atol=1e-9)
+    # short transitions: the paper's path
+    paper, near = teardrop(depth=20.0), teardrop(depth=20.0, clothoid=0.01)
+    t = np.linspace(0.0, paper.duration, 501)
+    np.testing.assert_allclose(near.sample(t)[0], paper.sample(t)[0], atol=0.02)
+    assert teardrop(clothoid=None) == paper.with_depth(None)  # the paper's by default
+    with pytest.raises(ConfigError, match="clothoid: .*table_angles"):
+        teardrop(clothoid=10.0, table_angles=True)
+
+
+# ---------------------------------------------------------- issue 12: speed and depth
+
+def _profile_maneuver():
+    return Maneuver(speed=10.0, depth=15.0, segments=(
+        Segment.straight(10.0),
+        Segment.straight(length=150.0, speed=5.0, depth=20.0),   # slow down and dip
+        Segment.turn(120.0, angle_deg=90.0, entry=30.0, exit=30.0),  # carry on at 5 m/s
+        Segment.straight(12.0, speed=8.0),                       # speed up, by duration
+        Segment.turn(200.0, angle_deg=-45.0, depth=12.0, speed=8.0),  # climb
+        Segment.straight(length=20.0)), name="profiles")
+
+
+def test_speed_profile_time_is_the_integral_of_ds_over_v():
+    m = _profile_maneuver()
+    v = m.speeds
+    np.testing.assert_allclose(v, [10.0, 10.0, 5.0, 5.0, 8.0, 8.0, 8.0])
+    # an independent quadrature of t = int ds / v(s), v linear in s
+    s = np.linspace(0.0, 150.0, 200_001)
+    inv_v = 1.0 / (10.0 + (5.0 - 10.0) * s / 150.0)
+    t_num = np.sum(0.5 * (inv_v[1:] + inv_v[:-1]) * np.diff(s))
+    j = m.joints
+    assert j[2] - j[1] == pytest.approx(t_num, rel=1e-9)
+    # a straight of a duration ends where the mean of the speed over time puts it
+    assert j[4] - j[3] == pytest.approx(12.0, abs=1e-12)
+    tt = np.linspace(j[3], j[4], 100_001)
+    vt = m.speed_at(tt)
+    length = np.sum(0.5 * (vt[1:] + vt[:-1]) * np.diff(tt))
+    seg_len = m.segments[3].distance(5.0, 8.0)
+    assert length == pytest.approx(seg_len, rel=1e-9)
+    assert m.length == pytest.approx(100.0 + 150.0 + m.segments[2].distance(5.0) + seg_len
+                                     + 200.0 * math.pi / 4 + 20.0)
+
+
+def test_speed_and_depth_are_linear_in_arc_length_and_the_velocity_is_their_rate():
+    m = _profile_maneuver()
+    t = np.linspace(0.0, m.duration, 60_001)
+    pos, vel, psi = m.sample(t)
+    speed = m.speed_at(t)
+    np.testing.assert_allclose(np.hypot(vel[0], vel[1]), speed, rtol=1e-12)
+    np.testing.assert_allclose(vel[0], speed * np.cos(psi), atol=1e-12)
+    # the velocity is the derivative of the position (z too: dz/dt, which jumps at joints)
+    dp = np.gradient(pos, t, axis=1)
+    away = np.min(np.abs(t[:, None] - m.joints[None, :]), axis=1) > 2 * (t[1] - t[0])
+    np.testing.assert_allclose(dp[:, away], vel[:, away], atol=2e-6)
+    # arc length from the sampled path; speed and depth are linear in it on each segment
+    s = np.concatenate([[0.0], np.cumsum(np.hypot(np.diff(pos[0]), np.diff(pos[1])))])
+    j = m.joints
+    on = (t > j[1] + 1e-6) & (t < j[2] - 1e-6)
+    s1 = s - np.interp(j[1], t, s)
+    np.testing.assert_allclose(speed[on], 10.0 - 5.0 * s1[on] / 150.0, atol=1e-4)
+    np.testing.assert_allclose(pos[2][on], 15.0 + 5.0 * s1[on] / 150.0, atol=1e-5)
+    on = (t > j[4] + 1e-6) & (t < j[5] - 1e-6)
+    s4 = s - np.interp(j[4], t, s)
+    np.testing.assert_allclose(pos[2][on], 20.0 - 8.0 * s4[on] / (200.0 * math.pi / 4),
+                               atol=1e-5)
+    # carried on: 20 m and 5 m/s on the turn, 12 m and 8 m/s after the end
+    on = (t > j[2]) & (t < j[3])
+    assert np.all(pos[2][on] == 20.0) and np.allclose(speed[on], 5.0)
+    p_end, v_end, _ = m.sample(m.duration + 5.0)
+    assert p_end[2] == 12.0 and np.hypot(*v_end[:2]) == pytest.approx(8.0) and v_end[2] == 0
+    assert m.max_speed == 10.0 and m.min_speed == 5.0 and m.end_speed == 8.0
+    assert m.speed_at(-1.0) == 10.0 and isinstance(m.speed_at(3.0), float)
+
+
+def test_profiles_continuous_at_joints():
+    m = _profile_maneuver()
+    for tj in m.joints:
+        (p0, v0, h0), (p1, v1, h1) = m.sample(tj - 1e-9), m.sample(tj + 1e-9)
+        np.testing.assert_allclose(p1, p0, atol=1e-7)
+        np.testing.assert_allclose(v1[:2], v0[:2], atol=1e-7)  # dz/dt may jump
+        assert h1 == pytest.approx(h0, abs=1e-9)
+
+
+def test_profiles_round_trip_toml(tmp_path):
+    m = dataclasses.replace(_profile_maneuver(), start_turn_radius=-250.0)
+    again = load_maneuver_text(tmp_path, m.to_toml())
+    assert again == m
+    t = np.linspace(-2.0, m.duration + 2.0, 301)
+    np.testing.assert_allclose(again.sample(t)[0], m.sample(t)[0], atol=1e-9)
+    d = m.to_dict()
+    assert d["segment"][1] == {"kind": "straight", "length": 150.0, "depth": 20.0,
+                               "speed": 5.0}
+    assert d["segment"][2]["entry"] == 30.0 and d["start_turn_radius"] == -250.0
+    assert "entry" not in teardrop().to_dict()["segment"][1]
+
+
+def test_the_papers_maneuvers_are_unchanged_by_the_profiles():
+    """No profile given: the same floats as constant speed and depth."""
+    m = teardrop(depth=20.0)
+    t = np.linspace(-5.0, m.duration + 5.0, 3001)
+    pos, vel, psi = m.sample(t)
+    assert np.all(pos[2] == 20.0) and np.all(vel[2] == 0.0)
+    np.testing.assert_array_equal(m.speed_at(t), np.full_like(t, 10.0))
+    times = [s.time(10.0) for s in m.segments]
+    np.testing.assert_array_equal(np.diff(m.joints), np.diff(np.cumsum([0.0, *times])))
+
+
+@pytest.mark.parametrize("text, message", [
+    ('kind = "straight"\nduration = 5\nspeed = 0', r"segment\[0\]\.speed: must be > 0"),
+    ('kind = "straight"\nduration = 5\nspeed = 2000', r"segment\[0\]\.speed: must be <= 1000"),
+    ('kind = "straight"\nduration = 5\ndepth = -1', r"segment\[0\]\.depth: must be >= 0"),
+    ('kind = "turn"\nradius = 100\nangle_deg = 90\nexit = -3', r"segment\[0\]\.exit: must be"),
+    ('kind = "straight"\nduration = 5\nentry = 3', r"segment\[0\]\.entry: not a key of a "
+     "straight"),
+    ('kind = "turn"\nradius = 100\nangle_deg = 90\nspeeed = 3', "did you mean 'speed'"),
+    ('kind = "turn"\nradius = 100\nangle_deg = 90\nentry = "long"', r"segment\[0\]\.entry: "
+     "expected a number"),
+])
+def test_profile_key_errors(text, message, tmp_path):
+    f = tmp_path / "m.toml"
+    f.write_text(f"speed = 10\naltitude = 50\n[[segment]]\n{text}\n")
+    with pytest.raises(ConfigError, match=message):
+        load_maneuver(f)
+
+
+def test_start_turn_radius():
+    m = Maneuver(speed=10.0, depth=10.0, start_turn_radius=200.0,
+                 segments=(Segment.turn(200.0, angle_deg=45.0),))
+    assert m.start_curvature == 1.0 / 200.0
+    # before t = 0 the path is the start circle, continuing smoothly backwards
+    t = np.linspace(-20.0, m.duration, 2001)
+    pos, _, psi = m.sample(t)
+    centre = np.array([0.0, 200.0])
+    np.testing.assert_allclose(np.hypot(pos[0] - centre[0], pos[1] - centre[1]), 200.0,
+                               atol=1e-9)
+    assert m.curvature_at(-5.0) == 1.0 / 200.0
+    # a clothoid entry starts from the start turn's curvature
+    e = Maneuver(speed=10.0, depth=10.0, start_turn_radius=-150.0,
+                 segments=(Segment.turn(300.0, angle_deg=30.0, entry=40.0),))
+    assert e.curvature_at(0.0) == pytest.approx(-1.0 / 150.0)
+    assert e.curvature_at(4.0) == pytest.approx(1.0 / 300.0)
+    for bad, msg in ((0.0, "start_turn_radius: must be nonzero"),
+                     (math.inf, "start_turn_radius: must be finite"),
+                     ("big", "start_turn_radius: expected a number")):
+        with pytest.raises(ConfigError, match=msg):
+            Maneuver(speed=10.0, segments=(Segment.straight(1.0),), start_turn_radius=bad)

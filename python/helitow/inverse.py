@@ -186,16 +186,24 @@ class Is2:
 def _prepare(config: Config, maneuver: Maneuver):
     """Configuration for the maneuver, the initial trims, and the maneuver placed so that
     the sonar starts on it. Returns (config, maneuver, tow trim, helicopter trim, coupled
-    state at t = 0)."""
+    state at t = 0).
+
+    The trims are at the maneuver's start speed (``maneuver.speed``; a speed profile
+    changes it later). With ``start_turn_radius`` the start is the steady turn of that
+    radius (:func:`_prepare_turn`) instead of straight flight."""
     over: dict = {"flight": {"speed": maneuver.speed, "altitude": maneuver.altitude,
                              "heading": maneuver.heading}}
     if maneuver.cable_length is not None:
         over["cable"] = {"length": maneuver.cable_length}
     cfg = config.replace(**over)
-    tow = trim_tow(cfg, maneuver.speed, heading=maneuver.heading, depth=maneuver.depth)
-    cfg = cfg.replace(sonar={"wing_incidence": tow.wing_incidence})
-    heli = trim_helicopter(cfg, maneuver.speed, tow_force=tow.tension, heading=maneuver.heading)
-    xc = coupled_initial_state(cfg, tow, heli)
+    if maneuver.start_turn_radius is not None:
+        cfg, tow, heli, xc = _prepare_turn(cfg, maneuver)
+    else:
+        tow = trim_tow(cfg, maneuver.speed, heading=maneuver.heading, depth=maneuver.depth)
+        cfg = cfg.replace(sonar={"wing_incidence": tow.wing_incidence})
+        heli = trim_helicopter(cfg, maneuver.speed, tow_force=tow.tension,
+                               heading=maneuver.heading)
+        xc = coupled_initial_state(cfg, tow, heli)
     lay = coupled_layout(cfg.cable.n_elements)
     if maneuver.depth is None:
         # the trim's depth, with the cable hung from the helicopter's suspension point
@@ -204,6 +212,33 @@ def _prepare(config: Config, maneuver: Maneuver):
     start = np.array([maneuver.start[0], maneuver.start[1]])
     xc = lay.translate(xc, start - xc[lay.sonar_position][:2])
     return cfg, maneuver, tow, heli, xc
+
+
+def _prepare_turn(cfg: Config, maneuver: Maneuver):
+    """The start in the steady turn of ``maneuver.start_turn_radius`` (signed: positive
+    right) at the start speed: :func:`helitow.turn_trim.trim_turn` (SM2, then SM1 with the
+    tension, the wing incidence holding the maneuver's depth if it gives one) and its
+    coupled state with the sonar at the start on the start heading. Returns (config with
+    the trim's wing incidence, the SM2 turn trim, the SM1 turn trim, coupled state)."""
+    from .turn_trim import trim_turn
+
+    r = float(maneuver.start_turn_radius)  # type: ignore[arg-type]
+    trim = trim_turn(cfg, maneuver.speed, abs(r), direction=1 if r > 0 else -1,
+                     depth=maneuver.depth)
+    cfg = cfg.replace(sonar={"wing_incidence": trim.tow.wing_incidence})
+    xc = trim.coupled_state(maneuver.start, maneuver.heading)
+    return cfg, trim.tow, trim.heli, xc
+
+
+def _initial_hook_velocity(maneuver: Maneuver, tow) -> np.ndarray:
+    """IS1's warm start (the suspension point's horizontal velocity at t = 0 [m/s]): the
+    start speed along the start heading, or in a start turn the turn trim's hook velocity
+    (gauged flying north) turned to the heading."""
+    c, s = math.cos(maneuver.heading), math.sin(maneuver.heading)
+    if maneuver.start_turn_radius is None:
+        return np.array([c, s]) * maneuver.speed
+    vx, vy = tow.hook_velocity[:2]
+    return np.array([c * vx - s * vy, s * vx + c * vy])
 
 
 @dataclass
@@ -249,8 +284,9 @@ class InverseSimulator:
         self.n_steps = int(round(self.t_end / opt.dt))
         self.layout: StateLayout = coupled_layout(cfg.cable.n_elements)
         self.model = coupled_model(cfg)
-        self.dt_coupled = coupled_step(cfg, opt.dt, man.speed)
-        check_step(cfg, self.dt_coupled, man.speed)
+        # the step stable at the largest speed of the maneuver's speed profile
+        self.dt_coupled = coupled_step(cfg, opt.dt, man.max_speed)
+        check_step(cfg, self.dt_coupled, man.max_speed)
         self.is1 = is1_solver(cfg, man)
         self.is2 = Is2(cfg, heli.period)
         self.gains = _Gains.of(opt)
@@ -281,7 +317,7 @@ class InverseSimulator:
 
     def _init_states(self, xc: np.ndarray) -> None:
         man, lay, opt = self.maneuver, self.layout, self.opt
-        h0 = np.array([math.cos(man.heading), math.sin(man.heading)]) * man.speed
+        h0 = _initial_hook_velocity(man, self.tow)
         rj0 = self.hook(xc)
         self.t, self.k = 0.0, 0
         self.x = xc.copy()  # the coupled model's state
