@@ -887,3 +887,46 @@ def test_start_turn_radius():
                      ("big", "start_turn_radius: expected a number")):
         with pytest.raises(ConfigError, match=msg):
             Maneuver(speed=10.0, segments=(Segment.straight(1.0),), start_turn_radius=bad)
+
+
+# --------------------------------------------- issue 12: the inverse simulation's start
+
+def _in_turn(start_turn_radius, radius=200.0, depth=None):
+    return Maneuver(speed=10.0, segments=(Segment.turn(radius, 2.0),), depth=depth,
+                    start_turn_radius=start_turn_radius, cable_length=240.0, name="in_turn")
+
+
+def test_a_start_in_a_steady_turn_has_no_transient(cfg):
+    """Started from the steady-turn trim (trim_turn and its coupled state, IS1 warm-started
+    with the turn's hook velocity), the inverse simulation of a 200 m turn stays in that
+    turn: the sonar on its path from t = 0 and the helicopter at the trim's bank and turn
+    rate. From the straight-flight trims the same path cannot even be started."""
+    import helitow
+
+    res = helitow.inverse_simulate(cfg, _in_turn(200.0), duration=8.0)
+    assert res.success, res.message
+    assert res.sonar_error.max() < 0.02  # measured 0.001 m
+    trim = helitow.trim_turn(cfg.replace(cable={"length": 240.0}), 10.0, 200.0)
+    np.testing.assert_allclose(res.euler[0], trim.bank, atol=math.radians(0.1))
+    lay = res.labels["x"]
+    r_b = res.arrays["x"][lay.index("heli.r_b")]
+    np.testing.assert_allclose(r_b, r_b[0], atol=math.radians(0.05))
+    np.testing.assert_allclose(res.controls[:, -1], trim.heli.controls, atol=math.radians(0.1))
+    # the desired depth of a start in a turn is the turn trim's
+    assert res.sonar_des[2][0] == pytest.approx(trim.sonar_depth, abs=0.01)
+    straight = helitow.inverse_simulate(cfg, _in_turn(None), duration=8.0)
+    assert not straight.success or straight.sonar_error.max() > 10 * res.sonar_error.max()
+
+
+def test_the_inverse_desired_depth_is_the_profile(cfg):
+    """The result's desired sonar (what the depth error and the verdict's tracking_depth
+    are measured against) is the maneuver's sample, z on the depth profile."""
+    import helitow
+
+    man = Maneuver(speed=10.0, depth=18.0, segments=(
+        Segment.straight(length=10.0, depth=19.0), Segment.straight(length=100.0, depth=25.0)))
+    res = helitow.inverse_simulate(cfg, man, duration=1.0)
+    assert res.success, res.message
+    np.testing.assert_array_equal(res.sonar_des, man.sample(res.t)[0])
+    np.testing.assert_allclose(res.sonar_des[2], 18.0 + res.t)  # 1 m over 10 m at 10 m/s
+    np.testing.assert_allclose(res.sonar_depth_error, res.sonar[2] - res.sonar_des[2])
