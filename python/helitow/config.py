@@ -290,7 +290,10 @@ class Inverse:
     max(settle_is1, is1_horizon_factor L/V) capped at is1_horizon_max [s], is1_knots
     velocity knots, regularisation weights is1_smooth and is1_rate [s^2], Jacobian refresh
     is1_jac_every steps, finite-difference step is1_fd_step [m/s] and initial
-    Levenberg-Marquardt damping is1_lm_damping."""
+    Levenberg-Marquardt damping is1_lm_damping. depth_control: what tracks the maneuver's
+    depth profile ("none": the wing fixed at its trim incidence; "wing": the sonar's wing
+    incidence; "winch": the pay-out rate of the winch; "altitude": the helicopter's climb
+    rate), IS1's third knot channel, its depth residual weighted by is1_depth_weight."""
 
     dt: float = _f(">0", "s")
     settle_is1: float = _f(">0", "s")
@@ -323,6 +326,10 @@ class Inverse:
     is1_jac_every: int = _f("int>=1<=10000")
     is1_fd_step: float = _f(">0", "m/s")
     is1_lm_damping: float = _f(">0")
+    # depth control (docs/depth-control.md): "none" (the wing fixed at its trim incidence,
+    # the depth an outcome), "wing", "winch" or "altitude" (IS1's third pseudo-control)
+    depth_control: str = _f("choice:none,wing,winch,altitude")
+    is1_depth_weight: float = _f(">0")
 
 
 @dataclass(frozen=True)
@@ -337,7 +344,9 @@ class MissionLimits:
     stay below one engine's power available (the margin to recover the load after an
     engine failure). disabled: names of limits switched off. never_exceed_speed [m/s]: the
     helicopter's Vne; the command line refuses speeds above it, and so does the loader for
-    flight.speed."""
+    flight.speed. The depth actuators (``[inverse] depth_control``): wing_incidence (min,
+    max) [rad] and wing_rate_max [rad/s] of the sonar's wing; climb_rate_max [m/s] and
+    hook_height_max [m] of the helicopter (the winch's are in ``[winch]``)."""
 
     control_rate: tuple[float, float, float, float] = _f("vec4>0", "rad/s")
     bank_max: float = _f("angle>0", "rad")
@@ -354,6 +363,10 @@ class MissionLimits:
     one_engine_inoperative: bool = _f("bool")
     disabled: tuple[str, ...] = _f("strlist")
     never_exceed_speed: float = _f(">0", "m/s")
+    wing_incidence: tuple[float, float] = _f("pair", "rad")
+    wing_rate_max: float = _f(">0", "rad/s")
+    climb_rate_max: float = _f(">0", "m/s")
+    hook_height_max: float = _f(">0", "m")
 
 
 _SUBSECTIONS = {"MainRotor": MainRotor, "TailRotor": TailRotor, "Airframe": Airframe,

@@ -62,13 +62,15 @@ def coupled_initial_state(config: Config, tow: TowTrim, heli: HeliTrim) -> np.nd
 
 
 def simulate_coupled(config: Config, x0, controls, duration: float, *, t0: float = 0.0,
-                     dt: float | None = None, gusts=None, sample_every: int = 0):
+                     dt: float | None = None, gusts=None, sample_every: int = 0,
+                     wing_incidence: float | None = None):
     """Integrate the coupled model with constant controls; ``gusts`` (n_steps, 3) NED gust
     at the helicopter, one per RK4 step, or None. Returns (x_final, samples, aux) with
     aux columns: cable force on the helicopter (3) NED [N], suspension point (3) [m],
     main- and tail-rotor power [W]. Raises SimulationError naming the time, block and
     state if it diverges. A ``dt`` above the stable step (``check_step``) raises
-    ConfigError."""
+    ConfigError. ``wing_incidence`` [rad]: the sonar's wing over this run (default
+    ``sonar.wing_incidence``; the inverse simulation's depth control by wing)."""
     model = coupled_model(config)
     if dt is None:
         dt = coupled_step(config)
@@ -79,7 +81,8 @@ def simulate_coupled(config: Config, x0, controls, duration: float, *, t0: float
     env = config.environment
     inputs = _core.CoupledInputs(np.ascontiguousarray(controls, dtype=float), g,
                                  np.asarray(env.current, float), np.asarray(env.wind, float),
-                                 config.sonar.wing_incidence)
+                                 config.sonar.wing_incidence if wing_incidence is None
+                                 else float(wing_incidence))
     run = model.simulate(np.ascontiguousarray(x0, dtype=float),
                          _core.Steps(dt, n, sample_every, t0), inputs)
     xf, smp, aux, fail = run.x_final, run.samples, run.outputs, run.failure

@@ -48,6 +48,7 @@ from .errors import ConfigError, InverseError, SimulationError
 from .frames import dcm_body_to_ned, wrap_pi
 from .heli import heli_model, trim_helicopter
 from .is1 import Is1, Is1Rhgn, Is1State, Is1Step, is1_solver, is1_step_size
+from .is1_depth import Is1Depth
 from .maneuvers import Maneuver
 from .results import InverseResult
 from .states import StateLayout, coupled_layout, heli_layout, sm2_layout
@@ -259,7 +260,8 @@ class _Gains:
 
 
 _RECORDED = ("t", "sonar", "sonar_des", "hook", "hook_des", "controls", "controls_is2", "euler",
-             "euler_ref", "tension", "power", "x", "gust", "is1_iter", "is2_evals", "sonar_is1")
+             "euler_ref", "tension", "power", "x", "gust", "is1_iter", "is2_evals", "sonar_is1",
+             "cable_length", "wing_incidence")
 
 
 class InverseSimulator:
@@ -287,7 +289,9 @@ class InverseSimulator:
         # the step stable at the largest speed of the maneuver's speed profile
         self.dt_coupled = coupled_step(cfg, opt.dt, man.max_speed)
         check_step(cfg, self.dt_coupled, man.max_speed)
-        self.is1 = is1_solver(cfg, man)
+        self.depth_control = opt.depth_control
+        self.is1: Is1 | Is1Rhgn | Is1Depth = (is1_solver(cfg, man) if opt.depth_control == "none"
+                                              else Is1Depth(cfg, man))
         self.is2 = Is2(cfg, heli.period)
         self.gains = _Gains.of(opt)
         self.steps_coupled = int(round(opt.dt / self.dt_coupled))
@@ -324,6 +328,10 @@ class InverseSimulator:
         # IS1 runs ahead of IS2 by the IS2 settling time (is1_preview)
         self.lead = int(round(opt.settle_is2 / opt.dt)) if opt.is1_preview else 0
         self.is1_state = Is1State(t=0.0, xs=xc[lay.sm2].copy(), rj=rj0.copy(), u=h0.copy())
+        # the depth actuators as flown: the wing incidence [rad] and the cable length [m]
+        self._wing, self._length = self.config.sonar.wing_incidence, self.config.cable.length
+        if isinstance(self.is1, Is1Depth):
+            self.is1_state.act = self.is1.initial_act(rj0)
         self._queue: list[Is1Step] = []
         self.is2_state = Is2State(t=0.0, xh=xc[lay.heli].copy(), uh=self.heli.controls.copy())
         self._hook_des = rj0.copy()  # r_J,des(t) from IS1
@@ -368,7 +376,8 @@ class InverseSimulator:
         # 2. guidance: the velocity J must have at t_k + ΔT2, corrected by the position error
         #    of the coupled model's J at t_k
         rj_des = now.plan[1][0]  # r_J,des(t_k)
-        v_com = np.array([*ahead.u, 0.0]) + self.gains.guidance * (rj_des - self.hook(self.x))
+        vz = float(ahead.plan[2][0][2]) if self.depth_control == "altitude" else 0.0
+        v_com = np.array([*ahead.u, vz]) + self.gains.guidance * (rj_des - self.hook(self.x))
         # 3. IS2 with the IS1 tension, from its own state pulled toward the coupled model's
         tick = time.perf_counter()
         st2 = self._blended_is2_state()
@@ -386,6 +395,8 @@ class InverseSimulator:
         self._tension, self._power = aux[-1, :3], aux[-1, 6:8]
         self._euler_ref = s2.xh[_HELI.heli_attitude].copy()
         self._hook_des, self._xs_is1 = now.rj, now.xs
+        if self.depth_control == "wing":
+            self._wing = float(now.depth_command[0])
         self.is2_state = s2.next_state(self.t)
         gust = (np.zeros(3) if self._gusts is None
                 else self._gusts[:, self.k * self.steps_coupled - 1])
@@ -445,6 +456,8 @@ class InverseSimulator:
         spc = self.steps_coupled // nsub
         tau, pos_plan = plan[0], plan[1]
         x, u_first, aux = self.x, uh, None
+        now = self._queue[0]
+        wing = (float(now.depth_command[0]) if self.depth_control == "wing" else None)
         for j in range(nsub):
             tj = j * opt.dt / nsub
             r_ref = np.array([np.interp(tj, tau, pos_plan[:, i]) for i in range(3)])
@@ -456,7 +469,8 @@ class InverseSimulator:
                 k0 = self.k * self.steps_coupled + j * spc
                 g = self._gusts[:, k0:k0 + spc].T
             x, _, aux = simulate_coupled(self.config, x, u_app, opt.dt / nsub, t0=self.t + tj,
-                                         dt=self.dt_coupled, gusts=g, sample_every=spc)
+                                         dt=self.dt_coupled, gusts=g, sample_every=spc,
+                                         wing_incidence=wing)
         return u_first, x, aux
 
     # ------------------------------------------------------------------ outputs
@@ -469,7 +483,8 @@ class InverseSimulator:
                "euler_ref": self._euler_ref.copy(), "tension": self._tension.copy(),
                "power": self._power.copy(), "x": x.copy(), "gust": gust,
                "is1_iter": is1_iter, "is2_evals": is2_evals,
-               "sonar_is1": self._xs_is1[sm2_layout(lay.n_elements).sonar_position].copy()}
+               "sonar_is1": self._xs_is1[sm2_layout(lay.n_elements).sonar_position].copy(),
+               "cable_length": self._length, "wing_incidence": self._wing}
         for k, v in row.items():
             self._rec[k].append(v)
 
@@ -497,7 +512,7 @@ class InverseSimulator:
         """The result so far (``success`` only once the run has finished)."""
         rec = self._rec
         arrays = {k: np.asarray(v, dtype=float).T for k, v in rec.items() if k != "t"}
-        for k in ("is1_iter", "is2_evals"):
+        for k in ("is1_iter", "is2_evals", "cable_length", "wing_incidence"):
             arrays[k] = arrays[k][None, :]
         cfg, man, tow, heli = self.config, self.maneuver, self.tow, self.heli
         xyz = ("x_e", "y_e", "z_e")
@@ -509,6 +524,7 @@ class InverseSimulator:
             "tension": ("fx_e", "fy_e", "fz_e"), "power": ("main_rotor", "tail_rotor"),
             "x": self.layout.names, "gust": ("u_e", "v_e", "w_e"),
             "is1_iter": ("is1_iterations",), "is2_evals": ("is2_integrations",),
+            "cable_length": ("cable_length_m",), "wing_incidence": ("wing_incidence_rad",),
         }
         meta = {
             "version": _core.__version__, "config": cfg.to_dict(), "maneuver": man.to_dict(),

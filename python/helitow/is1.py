@@ -313,6 +313,7 @@ class Is1State:
     xs: np.ndarray
     rj: np.ndarray
     u: np.ndarray
+    act: np.ndarray | None = None  # the depth actuator's state (helitow.is1_depth), or None
 
 
 @dataclass
@@ -328,12 +329,14 @@ class Is1Step:
     tension: np.ndarray
     iterations: int
     plan: tuple[np.ndarray, np.ndarray, np.ndarray]
+    act: np.ndarray | None = None  # depth control: the actuator's state at t + δt
+    depth_command: np.ndarray | None = None  # and its command over [t, t + δt]
 
     def next_state(self, dt: float) -> Is1State:
         """The warm start of the next step: the plan's point and velocity at t + δt (the
         plan turns with the path)."""
         return Is1State(t=self.t + dt, xs=self.xs, rj=self.plan[1][1].copy(),
-                        u=self.plan[2][1][:2].copy())
+                        u=self.plan[2][1][:2].copy(), act=self.act)
 
 
 def is1_step_size(config: Config, speed: float) -> float:

@@ -204,8 +204,8 @@ def _inv_errors(res, bounds: dict, fig):
 
 
 def _inv_profile(res, bounds: dict, fig):
-    fig = _figure(fig, figsize=(8, 8), layout="constrained")
-    ap, ad, av = fig.subplots(3, 1, sharex=True)
+    fig = _figure(fig, figsize=(8, 10), layout="constrained")
+    ap, ad, aa, av = fig.subplots(4, 1, sharex=True)
     ap.plot(res.t, res.power / 1e3, label="shaft power required")
     for name, color, lab in (("transmission_power", "tab:red", "transmission limit"),
                              ("power_available", "tab:purple", "power available"),
@@ -221,6 +221,7 @@ def _inv_profile(res, bounds: dict, fig):
     ad.set_ylabel("depth [m]")
     ad.legend(fontsize=8)
     ad.grid(True, alpha=0.3)
+    _depth_actuator(aa, res, bounds)
     for path, lab in ((res.sonar, "sonar"), (res.hook, "suspension point")):
         if res.t.size > 2:
             v = np.hypot(*np.gradient(path[:2], res.t, axis=1))
@@ -230,8 +231,43 @@ def _inv_profile(res, bounds: dict, fig):
     if av.lines:
         av.legend(fontsize=8)
     av.grid(True, alpha=0.3)
-    fig.suptitle("Power, sonar depth and speeds")
+    mode = res.metadata.get("config", {}).get("inverse", {}).get("depth_control", "none")
+    fig.suptitle(f"Power, sonar depth (depth control: {mode}) and speeds")
     return fig
+
+
+def _depth_actuator(ax, res, bounds: dict) -> None:
+    """The depth actuator as flown, with its limits (dashed): the wing incidence, the
+    cable length or the hook height; its rate on the right axis (dotted limits)."""
+    mode = res.metadata.get("config", {}).get("inverse", {}).get("depth_control", "none")
+    t = res.t
+    series = {"wing": (np.degrees(res.wing_incidence), "wing incidence θ_w [deg]",
+                       "wing_incidence", "wing_rate", "rate [deg/s]"),
+              "winch": (res.cable_length, "cable length [m]", "winch_length", "winch_rate",
+                        "pay-out rate [m/s]"),
+              "altitude": (-res.hook[2], "hook height [m]", "hook_height_stop", "climb_rate",
+                           "climb rate [m/s]")}
+    if mode not in series:
+        ax.plot(t, np.degrees(res.wing_incidence), label="wing incidence (fixed at the trim)")
+        ax.set_ylabel("θ_w [deg]")
+        ax.legend(fontsize=8)
+        ax.grid(True, alpha=0.3)
+        return
+    v, label, lim, rate_lim, rate_label = series[mode]
+    ax.plot(t, v, color="tab:blue", label=label)
+    if lim in bounds:
+        _limit_lines(ax, bounds[lim])
+    ax.set_ylabel(label)
+    ax.grid(True, alpha=0.3)
+    if t.size > 2:
+        ar = ax.twinx()
+        ar.plot(t, np.gradient(v, t), color="tab:green", lw=0.9, label=rate_label)
+        if rate_lim in bounds:
+            u = bounds[rate_lim]["upper"]
+            for s in (-u, u):
+                ar.axhline(s, color="tab:green", ls=":", lw=0.9)
+        ar.set_ylabel(rate_label, color="tab:green")
+    ax.set_title(f"depth control: {mode} (limits dashed)", fontsize=9)
 
 
 def hilbert_reference():

@@ -271,6 +271,35 @@ class InverseResult(Result):
         return self.sonar[2] - self.sonar_des[2]
 
     @property
+    def cable_length(self):
+        """(n_t,) unstretched cable length [m] (the winch's; constant without it)."""
+        if "cable_length" in self.arrays:
+            return self.arrays["cable_length"][0]
+        return np.full(self.t.size, self._config().cable.length)
+
+    @property
+    def wing_incidence(self):
+        """(n_t,) the sonar's wing incidence [rad] as flown (constant unless the depth is
+        controlled by the wing)."""
+        if "wing_incidence" in self.arrays:
+            return self.arrays["wing_incidence"][0]
+        return np.full(self.t.size, self._config().sonar.wing_incidence)
+
+    def _depth_summary(self, cfg: Config) -> dict[str, Any]:
+        """The depth control: the means, the actuators' extremes and the depth error
+        against the maneuver's depth profile."""
+        dz = self.sonar_depth_error
+        wing, length, h = np.degrees(self.wing_incidence), self.cable_length, -self.hook[2]
+        return {"means": cfg.inverse.depth_control,
+                "depth_error_max_m": float(np.abs(dz).max()),
+                "depth_error_rms_m": float(np.sqrt(np.mean(dz ** 2))),
+                "depth_profile_m": [float(self.sonar_des[2].min()),
+                                    float(self.sonar_des[2].max())],
+                "wing_incidence_deg": [float(wing.min()), float(wing.max())],
+                "cable_length_m": [float(length.min()), float(length.max())],
+                "hook_height_m": [float(h.min()), float(h.max())]}
+
+    @property
     def hook_error(self):
         """(n_t,) distance of the suspension point from its IS1 path [m]."""
         return np.linalg.norm(self.hook - self.hook_des, axis=0)
@@ -289,7 +318,7 @@ class InverseResult(Result):
         "sonar_z_des_m", "hook_x_m", "hook_y_m", "hook_z_m", "hook_x_des_m", "hook_y_des_m",
         "hook_z_des_m", "theta0_mr_deg", "a1s_deg", "b1s_deg", "theta0_tr_deg", "phi_deg",
         "theta_deg", "psi_deg", "tension_n", "power_kw", "sonar_error_m", "hook_error_m",
-        "sonar_depth_error_m")
+        "sonar_depth_error_m", "cable_length_m", "wing_incidence_deg")
 
     def collective_075(self) -> np.ndarray:
         """Main-rotor collective at 0.75 R [rad] of the applied controls."""
@@ -308,7 +337,8 @@ class InverseResult(Result):
                 np.degrees(th75), np.degrees(self.controls[1]), np.degrees(self.controls[2]),
                 np.degrees(self.controls[3]), *np.degrees(self.euler),
                 np.linalg.norm(self.tension, axis=0), self.power / 1e3, self.sonar_error,
-                self.hook_error, self.sonar_depth_error]
+                self.hook_error, self.sonar_depth_error, self.cable_length,
+                np.degrees(self.wing_incidence)]
         return csv_text(self.TIMESERIES_COLUMNS,
                         ([f"{v:.6g}" for v in row] for row in np.column_stack(cols)))
 
@@ -352,7 +382,8 @@ class InverseResult(Result):
 
     def _verdict(self, checks: dict[str, Any]) -> tuple[str, list[str]]:
         viol = checks["violations"]
-        reasons = [f"{v['limit']}: {v['value']:.4g} beyond {v['bound']:.4g} at t = "
+        reasons = [f"{v['limit']}: {v['reason']} at t = {v['t_s']:.1f} s" if "reason" in v else
+                   f"{v['limit']}: {v['value']:.4g} beyond {v['bound']:.4g} at t = "
                    f"{v['t_s']:.1f} s ({LIMIT_NAMES[v['limit']]})" for v in viol]
         status = self.status
         if status == "interrupted":
@@ -391,6 +422,7 @@ class InverseResult(Result):
             "hook_error_rms_m": float(np.sqrt(np.mean(h ** 2))),
             "hook_error_max_m": float(h.max()),
             "controls": self._controls_summary(cfg),
+            "depth_control": self._depth_summary(cfg),
             "peak_power_kw": p_max / 1e3,
             "transmission_limit_kw": lim.transmission_power / 1e3,
             "power_margin_kw": (lim.transmission_power - p_max) / 1e3,

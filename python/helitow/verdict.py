@@ -33,7 +33,7 @@ from .frames import dcm_body_to_ned
 from .states import StateLayout
 from .uh60 import collective_at_075
 
-__all__ = ["VERDICTS", "LIMIT_NAMES", "Bound", "bounds", "quantities", "assess",
+__all__ = ["VERDICTS", "LIMIT_NAMES", "STOP_LIMITS", "DEPTH_LIMITS", "Bound", "bounds", "quantities", "assess",
            "power_available", "isa_pressure_ratio"]
 
 VERDICTS = ("feasible", "infeasible", "unresolved", "incomplete")
@@ -65,7 +65,30 @@ LIMIT_NAMES = {
     "sonar_roll": "sonar roll |phi| [deg]",
     "tracking_horizontal": "sonar horizontal tracking error [m]",
     "tracking_depth": "sonar depth tracking error |dz| [m]",
+    # the depth actuators of [inverse] depth_control (only with that means chosen)
+    "wing_incidence": "sonar wing incidence, at its stop with the depth error above "
+                      "tracking_depth [deg]",
+    "wing_rate": "rate of the sonar wing incidence [deg/s]",
+    "winch_length": "cable length, at the winch's stop with the depth error above "
+                    "tracking_depth [m]",
+    "winch_rate": "winch pay-out rate |dL/dt| [m/s]",
+    "winch_acceleration": "winch line acceleration |d2L/dt2| [m/s^2]",
+    "climb_rate": "helicopter climb rate of the hook |dh/dt| [m/s]",
+    "hook_height_max": "hook height above the sea, against its maximum [m]",
+    "hook_height_stop": "hook height, at its limit with the depth error above "
+                        "tracking_depth [m]",
 }
+
+#: limits of an actuator at its stop: violated only where the depth error also exceeds
+#: ``limits.tracking_depth`` (the depth the means cannot reach), judged with this slack of
+#: the range's width
+STOP_LIMITS = ("wing_incidence", "winch_length", "hook_height_stop")
+_STOP_SLACK = 1e-3
+
+#: the actuator limits of each depth-control means
+DEPTH_LIMITS = {"none": (), "wing": ("wing_incidence", "wing_rate"),
+                "winch": ("winch_length", "winch_rate", "winch_acceleration"),
+                "altitude": ("climb_rate", "hook_height_max", "hook_height_stop")}
 
 
 @dataclass(frozen=True)
@@ -154,7 +177,62 @@ def bounds(config: Config) -> list[Bound]:
             Bound("sonar_roll", None, d(lim.sonar_roll_max)),
             Bound("tracking_horizontal", None, lim.tracking_horizontal),
             Bound("tracking_depth", None, lim.tracking_depth)]
+    out += _depth_bounds(config)
     return [b for b in out if b.limit not in lim.disabled]
+
+
+def _depth_bounds(config: Config) -> list[Bound]:
+    """The bounds of the depth actuator of ``[inverse] depth_control`` (display units)."""
+    lim, d = config.limits, math.degrees
+    mode = config.inverse.depth_control
+    if mode == "wing":
+        return [Bound("wing_incidence", d(lim.wing_incidence[0]), d(lim.wing_incidence[1])),
+                Bound("wing_rate", None, d(lim.wing_rate_max) * (1 + _STOP_SLACK))]
+    if mode == "winch":
+        w = config.winch  # type: ignore[attr-defined]
+        return [Bound("winch_length", w.min_length, w.max_length),
+                Bound("winch_rate", None, w.max_rate * (1 + _STOP_SLACK)),
+                Bound("winch_acceleration", None, w.max_acceleration * (1 + _STOP_SLACK))]
+    if mode == "altitude":
+        return [Bound("climb_rate", None, lim.climb_rate_max),
+                Bound("hook_height_max", None, lim.hook_height_max),
+                Bound("hook_height_stop", lim.hook_height_min, lim.hook_height_max)]
+    return []
+
+
+def _depth_quantities(res: Any, config: Config) -> dict[str, np.ndarray]:
+    """The depth actuators' histories: wing incidence [deg] and its rate, cable length [m],
+    its rate and acceleration, the hook's height and climb rate (results saved before the
+    depth control have the configured constant wing and length)."""
+    t, n = res.t, res.t.size
+    arr = res.arrays
+    wing = (arr["wing_incidence"][0] if "wing_incidence" in arr
+            else np.full(n, config.sonar.wing_incidence))
+    length = (arr["cable_length"][0] if "cable_length" in arr
+              else np.full(n, config.cable.length))
+
+    def rate(v):
+        out = np.zeros(n)
+        if n > 1:
+            out[1:] = np.abs(np.diff(v)) / np.diff(t)
+        return out
+
+    dl = np.gradient(length, t) if n > 2 else np.zeros(n)
+    h = -res.hook[2]
+    return {"wing_incidence": np.degrees(wing), "wing_rate": np.degrees(rate(wing)),
+            "winch_length": length, "winch_rate": np.abs(dl),
+            "winch_acceleration": np.abs(np.gradient(dl, t)) if n > 2 else np.zeros(n),
+            "climb_rate": np.abs(np.gradient(h, t)) if n > 2 else np.zeros(n),
+            "hook_height_max": h, "hook_height_stop": h}
+
+
+def _stop_excess(b: Bound, v: np.ndarray, dz: np.ndarray, tol: float) -> np.ndarray:
+    """A stop limit's excess: > 0 where the actuator is at its stop (within the slack) and
+    the depth error is above ``tol``; the value's distance to the stop elsewhere (<= 0)."""
+    slack = _STOP_SLACK * b.scale()
+    e = b.excess(v) + slack
+    at = (e >= 0) & (dz > tol)
+    return np.where(at, np.maximum(e, slack) + (dz - tol), np.minimum(e - slack, 0.0))
 
 
 def _load_factor(t: np.ndarray, x: np.ndarray, lay: StateLayout, g: float) -> np.ndarray:
@@ -194,6 +272,7 @@ def quantities(res: Any, config: Config, layout: StateLayout) -> dict[str, np.nd
            "sonar_roll": d(np.abs(x[layout.index("sonar.phi")])),
            "tracking_horizontal": res.sonar_error,
            "tracking_depth": np.abs(res.sonar_depth_error)}
+    out.update(_depth_quantities(res, config))
     return out
 
 
@@ -208,17 +287,27 @@ def assess(res: Any, config: Config, layout: StateLayout) -> dict[str, Any]:
     q = quantities(res, config, layout)
     violations: list[dict[str, Any]] = []
     margins: dict[str, dict[str, float]] = {}
+    dz, tol = q["tracking_depth"], config.limits.tracking_depth
     for b in bounds(config):
         v = q[b.limit]
-        e = b.excess(v)
+        e = _stop_excess(b, v, dz, tol) if b.limit in STOP_LIMITS else b.excess(v)
         k = int(np.argmax(e))
         margins[b.limit] = {"margin": float(-e[k]), "relative": float(-e[k] / b.scale())}
         over = np.nonzero(e > 0)[0]
         if over.size:
             i = int(over[0])
             bound = b.upper if (b.upper is not None and v[i] > b.upper) else b.lower
-            violations.append({"limit": b.limit, "t_s": float(res.t[i]), "value": float(v[i]),
-                               "bound": bound, "worst": float(v[k])})
+            viol = {"limit": b.limit, "t_s": float(res.t[i]), "value": float(v[i]),
+                    "bound": bound, "worst": float(v[k])}
+            if b.limit in STOP_LIMITS:
+                bound = b.upper if abs(v[i] - (b.upper or 0.0)) < abs(v[i] - (b.lower or 0.0)) \
+                    else b.lower
+                viol["bound"] = bound
+                viol["reason"] = (f"{LIMIT_NAMES[b.limit].split(',')[0]} at its stop "
+                                  f"{bound:.4g} with the depth error {dz[i]:.2f} m above "
+                                  f"{tol:g} m: the depth is beyond what "
+                                  f"{config.inverse.depth_control} control reaches")
+            violations.append(viol)
     violations.sort(key=lambda w: w["t_s"])
     if violations:
         limiting = violations[0]["limit"]
