@@ -7,10 +7,9 @@ import importlib.util
 import math
 import os
 
+import helitow
 import numpy as np
 import pytest
-
-import helitow
 from helitow.errors import ConfigError
 from helitow.is1_depth import WING_SCALE, DepthActuator
 

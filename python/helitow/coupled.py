@@ -14,7 +14,7 @@ from .config import Config
 from .errors import ConfigError, SimulationError
 from .heli import HeliTrim, _period
 from .states import coupled_layout, heli_layout
-from .tow import TowTrim
+from .tow import TowTrim, sm2_model
 from .uh60 import heli_params
 
 __all__ = ["coupled_model", "coupled_state_names", "coupled_step", "coupled_initial_state",
@@ -32,12 +32,17 @@ def coupled_state_names(n_elements: int) -> tuple[str, ...]:
     return coupled_layout(n_elements).names
 
 
-def coupled_step(config: Config, dt_is: float = 0.2, speed: float | None = None) -> float:
+def coupled_step(config: Config, dt_is: float = 0.2, speed: float | None = None, *,
+                 winch: bool = False) -> float:
     """The RK4 step of the coupled model [s]: the largest step that divides the inverse
     step ``dt_is`` into whole steps and is below both the rotor's step (T/36, one blade
-    passage T = 2π/(4Ω)) and the cable's stable step at ``speed``."""
+    passage T = 2π/(4Ω)) and the cable's stable step at ``speed`` (with a ``winch``, that
+    of its short top element: the core's winch step factor)."""
     speed = config.flight.speed if speed is None else speed
-    limit = min(_period(config) / 36.0, coupled_model(config).cable_stable_step(speed))
+    cable = coupled_model(config).cable_stable_step(speed)
+    if winch:
+        cable = sm2_model(config).winch_stable_step(speed)
+    limit = min(_period(config) / 36.0, cable)
     return dt_is / math.ceil(dt_is / limit - 1e-9)
 
 

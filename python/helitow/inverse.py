@@ -48,7 +48,7 @@ from .errors import ConfigError, InverseError, SimulationError
 from .frames import dcm_body_to_ned, wrap_pi
 from .heli import heli_model, trim_helicopter
 from .is1 import Is1, Is1Rhgn, Is1State, Is1Step, is1_solver, is1_step_size
-from .is1_depth import Is1Depth
+from .is1_depth import Is1Depth, embed_winch, winch_elements
 from .maneuvers import Maneuver
 from .results import InverseResult
 from .states import StateLayout, coupled_layout, heli_layout, sm2_layout
@@ -284,12 +284,18 @@ class InverseSimulator:
         self.config, self.maneuver, self.tow, self.heli = cfg, man, tow, heli
         self.t_end = man.duration if duration is None else min(duration, man.duration)
         self.n_steps = int(round(self.t_end / opt.dt))
-        self.layout: StateLayout = coupled_layout(cfg.cable.n_elements)
+        self.depth_control = opt.depth_control
+        self.winch = opt.depth_control == "winch"
+        n_el = winch_elements(cfg) if self.winch else cfg.cable.n_elements
+        self.layout: StateLayout = coupled_layout(n_el)
         self.model = coupled_model(cfg)
         # the step stable at the largest speed of the maneuver's speed profile
-        self.dt_coupled = coupled_step(cfg, opt.dt, man.max_speed)
+        self.dt_coupled = coupled_step(cfg, opt.dt, man.max_speed, winch=self.winch)
+        if self.winch:  # the parked nodes at the suspension point, moving with it
+            v0 = man.speed * np.array([math.cos(man.heading), math.sin(man.heading), 0.0])
+            xc = embed_winch(xc, cfg.cable.n_elements, n_el, self._hook_of(xc), v0,
+                             front=len(_HELI))
         check_step(cfg, self.dt_coupled, man.max_speed)
-        self.depth_control = opt.depth_control
         self.is1: Is1 | Is1Rhgn | Is1Depth = (is1_solver(cfg, man) if opt.depth_control == "none"
                                               else Is1Depth(cfg, man))
         self.is2 = Is2(cfg, heli.period)
@@ -330,6 +336,7 @@ class InverseSimulator:
         self.is1_state = Is1State(t=0.0, xs=xc[lay.sm2].copy(), rj=rj0.copy(), u=h0.copy())
         # the depth actuators as flown: the wing incidence [rad] and the cable length [m]
         self._wing, self._length = self.config.sonar.wing_incidence, self.config.cable.length
+        self._n_active = self.config.cable.n_elements
         if isinstance(self.is1, Is1Depth):
             self.is1_state.act = self.is1.initial_act(rj0)
         self._queue: list[Is1Step] = []
@@ -343,6 +350,9 @@ class InverseSimulator:
     def hook(self, x: np.ndarray) -> np.ndarray:
         """The suspension point (NED [m]) of a coupled state."""
         return self.model.suspension_point(np.ascontiguousarray(x[self.layout.heli]))[0]
+
+    def _hook_of(self, x: np.ndarray) -> np.ndarray:
+        return self.model.suspension_point(np.ascontiguousarray(x[:len(_HELI)]))[0]
 
     # ------------------------------------------------------------------- one step
     def step(self) -> None:
@@ -396,7 +406,7 @@ class InverseSimulator:
         self._euler_ref = s2.xh[_HELI.heli_attitude].copy()
         self._hook_des, self._xs_is1 = now.rj, now.xs
         if self.depth_control == "wing":
-            self._wing = float(now.depth_command[0])
+            self._wing = _wing_of(now)
         self.is2_state = s2.next_state(self.t)
         gust = (np.zeros(3) if self._gusts is None
                 else self._gusts[:, self.k * self.steps_coupled - 1])
@@ -457,7 +467,7 @@ class InverseSimulator:
         tau, pos_plan = plan[0], plan[1]
         x, u_first, aux = self.x, uh, None
         now = self._queue[0]
-        wing = (float(now.depth_command[0]) if self.depth_control == "wing" else None)
+        wing = _wing_of(now) if self.depth_control == "wing" else None
         for j in range(nsub):
             tj = j * opt.dt / nsub
             r_ref = np.array([np.interp(tj, tau, pos_plan[:, i]) for i in range(3)])
@@ -468,10 +478,40 @@ class InverseSimulator:
             if self._gusts is not None:
                 k0 = self.k * self.steps_coupled + j * spc
                 g = self._gusts[:, k0:k0 + spc].T
+            if self.winch:
+                x, aux = self._fly_winch(x, u_app, self.t + tj, spc, g)
+                continue
             x, _, aux = simulate_coupled(self.config, x, u_app, opt.dt / nsub, t0=self.t + tj,
                                          dt=self.dt_coupled, gusts=g, sample_every=spc,
                                          wing_incidence=wing)
         return u_first, x, aux
+
+    def _fly_winch(self, x: np.ndarray, u: np.ndarray, t0: float, n: int, gusts):
+        """The coupled model with the winch over n RK4 steps from t0, paying out at the
+        rate IS1 planned for this step (linear over δt), from the length and active
+        elements the last run ended with. Returns (state, outputs)."""
+        cfg, now = self.config, self._queue[0]
+        if now.depth_command is None:
+            raise InverseError(f"IS1 at t = {now.t:.1f} s gave no pay-out rate", step="IS1")
+        sched = _core.Schedule(np.array([now.t, now.t + self.opt.dt]),
+                               np.asarray(now.depth_command[:2], float), "winch pay-out rate")
+        env = cfg.environment
+        g = np.zeros((1, 3)) if gusts is None else np.ascontiguousarray(gusts, dtype=float)
+        inputs = _core.CoupledInputs(np.ascontiguousarray(u, dtype=float), g,
+                                     np.asarray(env.current, float), np.asarray(env.wind, float),
+                                     cfg.sonar.wing_incidence)
+        run = self.model.simulate(np.ascontiguousarray(x), _core.Steps(self.dt_coupled, n, n, t0),
+                                  inputs, length_rate=sched, length_start=self._length,
+                                  n_active=self._n_active)
+        if run.failure is not None:
+            f = run.failure
+            raise SimulationError(f"coupled simulation (winch) diverged at t = {f.t:.3f} s: "
+                                  f"{f.block} state '{f.state}' (index {f.index}) became "
+                                  "non-finite", t=f.t, block=f.block, state=f.state,
+                                  index=f.index)
+        aux = run.outputs
+        self._length, self._n_active = float(aux[-1, 8]), int(round(aux[-1, 9]))
+        return run.x_final, aux
 
     # ------------------------------------------------------------------ outputs
     def _record(self, u_applied, gust, is1_iter: int, is2_evals: int) -> None:
@@ -541,6 +581,13 @@ class InverseSimulator:
         done = self.status == "finished"
         return InverseResult(np.asarray(rec["t"], float), arrays, labels, success=done,
                              message=self.message or "running", metadata=meta)
+
+
+def _wing_of(step: Is1Step) -> float:
+    """The wing incidence [rad] an IS1 step with depth control by wing holds over δt."""
+    if step.depth_command is None:
+        raise InverseError(f"IS1 at t = {step.t:.1f} s gave no wing incidence", step="IS1")
+    return float(step.depth_command[0])
 
 
 def inverse_simulate(config: Config, maneuver: Maneuver, *, turbulence: str | None = None,

@@ -20,7 +20,13 @@ third knot channel, the depth actuator, and depth rows in its cost.
   the actuator's range (the knots stay at the stop instead of drifting where the cost is
   flat);
 * **the wing in SM2**: θ_w is an input held over each δt (the coupled model applies the
-  same value over the same step), so the prediction is flown δt by δt.
+  same value over the same step), so the prediction is flown δt by δt;
+* **solver**: Levenberg–Marquardt as in :func:`helitow.is1.rhgn_step`; where no step
+  decreases the cost even with a fresh sensitivity and the largest damping, the plan is a
+  minimum within the actuator's limits (the clipped range and rate give the cost kinks,
+  where the Gauss–Newton test of convergence never passes) and is flown: the depth error
+  left is what the means can do, for the verdict to judge (``RhgnMemo.history`` records
+  each such step).
 
 ``depth_control = "none"`` never comes here: the two-channel :class:`~helitow.is1.Is1Rhgn`
 is unchanged.
@@ -42,7 +48,8 @@ from .maneuvers import Maneuver
 from .states import sm2_layout
 from .tow import sm2_model
 
-__all__ = ["DEPTH_CONTROLS", "WING_SCALE", "DepthActuator", "Is1Depth"]
+__all__ = ["DEPTH_CONTROLS", "WING_SCALE", "DepthActuator", "Is1Depth", "embed_winch",
+           "winch_elements"]
 
 #: values of ``[inverse] depth_control``
 DEPTH_CONTROLS = ("none", "wing", "winch", "altitude")
@@ -78,7 +85,9 @@ class DepthActuator:
             return cls(mode, -lim.hook_height_max, -lim.hook_height_min, lim.climb_rate_max)
         if mode == "winch":
             w = _winch_limits(config)
-            return cls(mode, w.min_length, w.max_length, w.max_rate, w.max_acceleration)
+            # a hair inside the core's own checks of the schedule (rounding of the knots)
+            return cls(mode, w.min_length + 0.01, w.max_length - 0.01, w.max_rate * (1 - 1e-6),
+                       w.max_acceleration * (1 - 1e-6))
         raise ConfigError(f"inverse.depth_control = {mode!r}: no depth actuator")
 
     @property
@@ -100,7 +109,7 @@ class DepthActuator:
             if not self.lo <= length <= self.hi:
                 raise ConfigError(f"winch.min_length/max_length = [{self.lo:g}, {self.hi:g}] m: "
                                   f"the cable length {length:g} m is outside")
-            return np.array([length, 0.0])
+            return np.array([length, 0.0, float(config.cable.n_elements)])
         if not self.lo <= rj[2] <= self.hi:
             raise ConfigError(f"limits.hook_height_min/max = [{-self.hi:g}, {-self.lo:g}] m: "
                               f"the start height {-rj[2]:g} m is outside")
@@ -133,12 +142,41 @@ class DepthActuator:
         d = self.acc * dt
         for j in range(1, len(r)):
             if math.isfinite(d):
-                r[j] = min(max(r[j], r[j - 1] - d), r[j - 1] + d)
+                up, down = self._braking(pos[j - 1], r[j - 1], dt)
+                r[j] = min(max(r[j], r[j - 1] - d, down), r[j - 1] + d, up)
             p = pos[j - 1] + 0.5 * (r[j] + r[j - 1]) * dt
             if p > self.hi or p < self.lo:  # at the stop: no further travel
                 p, r[j] = min(max(p, self.lo), self.hi), 0.0
             pos[j] = p
         return r, pos
+
+    def _braking(self, pos: float, r_prev: float, dt: float) -> tuple[float, float]:
+        """The largest rates towards the stops from which the actuator still stops before
+        them at its acceleration: the step at r travels (r_prev + r) δt / 2, the stop from
+        r then takes r² / (2a) + r δt / 2 (δt-steps of a δt each)."""
+        a = self.acc
+        out = []
+        for dist, v in ((self.hi - pos, r_prev), (pos - self.lo, -r_prev)):
+            disc = (a * dt) ** 2 + 2.0 * a * (max(dist, 0.0) - 0.5 * v * dt)
+            out.append(-a * dt + math.sqrt(disc) if disc > 0 else v - a * dt)
+        return out[0], -out[1]
+
+
+def winch_elements(config: Config) -> int:
+    """Elements allocated with the winch, N_max (the state's size; the core's
+    ``winch_elements``)."""
+    return int(sm2_model(config).winch_elements)
+
+
+def embed_winch(x: np.ndarray, n_from: int, n_to: int, r0, v0, front: int = 0) -> np.ndarray:
+    """A state of ``n_from`` elements (``front`` states before the cable: 25 for the coupled
+    model) in the winch's layout of ``n_to``: the active nodes last, next to the sonar, the
+    others parked at the suspension point r0 moving with v0 (6 per node: velocity then
+    position)."""
+    k = 6 * (n_to - n_from)
+    parked = np.tile(np.concatenate([np.asarray(v0, float), np.asarray(r0, float)]),
+                     n_to - n_from)
+    return np.concatenate([x[:front], parked, x[front:]]) if k else np.array(x, copy=True)
 
 
 def _winch_limits(config: Config):
@@ -152,9 +190,9 @@ def _winch_limits(config: Config):
 class _Problem:
     """The least-squares problem of one depth-controlled rhgn step from t."""
 
-    def __init__(self, s: Is1Depth, st: Is1State, sonar_error):
+    def __init__(self, s: Is1Depth, st: Is1State, act: np.ndarray, sonar_error):
         opt, cfg, man = s.opt, s.config, s.maneuver
-        self.s, self.st, self.opt = s, st, opt
+        self.s, self.st, self.opt, self.act0 = s, st, opt, act
         self.t = t = st.t
         self.hor, self.k, h = rhgn_horizon(opt, cfg.cable.length, man.speed)
         self.m = m = int(round(self.hor / opt.dt))
@@ -181,7 +219,7 @@ class _Problem:
         c, s = self.c, self.s_
         vz = np.zeros(m + 1)
         dep = self.basis_mid @ p[:, 2] if act.mode == "wing" else a[:, 2]
-        vals, travel = act.realise(dep, self.st.act, float(self.st.rj[2]), self.opt.dt)
+        vals, travel = act.realise(dep, self.act0, float(self.st.rj[2]), self.opt.dt)
         if act.mode == "altitude":
             vz = vals
         vel = np.column_stack([c * a[:, 0] - s * a[:, 1], s * a[:, 0] + c * a[:, 1], vz])
@@ -202,7 +240,8 @@ class _Problem:
         if s.act.mode == "wing":
             smp, aux = s.fly_wing(self.st.xs, self.t, path, vals, self.m, self.ns)
         elif s.act.mode == "winch":
-            smp, aux = s.fly_winch(self.st, path, vals, self.m, self.ns)
+            smp, aux = s.fly_winch(self.st.xs, self.t, self.tau, path, vals, self.act0,
+                                   self.m * self.ns, self.ns)
         else:
             run = s.model.simulate(self.st.xs, _core.Steps(s.dt_sm2, self.m * self.ns, self.ns,
                                                            self.t),
@@ -239,7 +278,13 @@ class Is1Depth:
         self.act = DepthActuator.of(config)
         self.model = sm2_model(config)
         self.dt_sm2 = is1_step_size(config, maneuver.speed) if dt_sm2 is None else dt_sm2
-        self.sonar_xyz = sm2_layout(config.cable.n_elements).sonar_position
+        n = config.cable.n_elements
+        if self.act.mode == "winch":
+            n = winch_elements(config)
+            if dt_sm2 is None:
+                dt, stable = opt.dt, self.model.winch_stable_step(maneuver.speed)
+                self.dt_sm2 = dt / math.ceil(dt / min(config.simulation.dt, stable * 0.999))
+        self.sonar_xyz = sm2_layout(n).sonar_position
         env = config.environment
         self._env = (np.asarray(env.current, float), np.asarray(env.wind, float))
         self.memo = RhgnMemo()
@@ -261,46 +306,56 @@ class Is1Depth:
             aux.append(run.outputs[-1])
         return np.asarray(smp), np.asarray(aux)
 
-    def fly_winch(self, st, path, rate, m: int, ns: int):
-        raise ConfigError("inverse.depth_control = 'winch': the core's variable-length cable "
-                          "(helitow._core winch binding) is not available in this build")
+    def fly_winch(self, xs, t, tau, path, rate, act, n: int, ns: int):
+        """SM2 along ``path`` with the winch paying out at ``rate`` (at t + tau, linear in
+        between) from the length act[0] with act[2] active elements: (samples, outputs
+        (with the winch's length, active elements, θ_w, rate from column 6)) every ``ns``
+        steps, or (None, None)."""
+        run = self.model.simulate(
+            xs, _core.Steps(self.dt_sm2, n, ns, t), path,
+            self.inputs(self.config.sonar.wing_incidence),
+            length_rate=_core.Schedule(t + tau, np.asarray(rate, float), "winch pay-out rate"),
+            length_start=float(act[0]), n_active=int(round(act[2])))
+        if run.failure is not None:
+            return None, None
+        return run.samples, run.outputs
 
     def initial_act(self, rj: np.ndarray) -> np.ndarray:
         return self.act.initial(self.config, rj)
 
     def step(self, st: Is1State, sonar_error: np.ndarray | None = None) -> Is1Step:
-        if st.act is None:
-            st = Is1State(t=st.t, xs=st.xs, rj=st.rj, u=st.u, act=self.initial_act(st.rj))
-        pb = _Problem(self, st, sonar_error)
-        p0 = self._warm_start(pb, st)
+        act = self.initial_act(st.rj) if st.act is None else st.act
+        pb = _Problem(self, st, act, sonar_error)
+        p0 = self._warm_start(pb, st.u, act)
         pf, pred, it, cost = _solve(pb, p0)
         y, smp, aux, (pos, vel, vals, travel) = pred
         memo = self.memo
         memo.p = pf.reshape(pb.k + 1, 3).copy()
         memo.jac_age += 1
         memo.steps += 1
-        act, cmd = self._advance_act(st, vals, travel)
+        act, cmd = self._advance_act(vals, travel, aux)
         return Is1Step(t=st.t, u=vel[0, :2].copy(), xs=smp[0].copy(), rj=pos[1].copy(),
                        tension=aux[0, :3].copy(), iterations=it, plan=(pb.tau, pos, vel),
                        act=act, depth_command=cmd)
 
-    def _warm_start(self, pb: _Problem, st: Is1State) -> np.ndarray:
+    def _warm_start(self, pb: _Problem, u: np.ndarray, act: np.ndarray) -> np.ndarray:
         k, knots, dt = pb.k, pb.knots, self.opt.dt
         if self.memo.p is None:
-            c, s, u = pb.c[0], pb.s_[0], st.u
-            third = {"wing": st.act[0] / WING_SCALE, "winch": 0.0, "altitude": 0.0}
+            c, s = pb.c[0], pb.s_[0]
+            third = {"wing": act[0] / WING_SCALE, "winch": 0.0, "altitude": 0.0}
             return np.tile([c * u[0] + s * u[1], -s * u[0] + c * u[1], third[self.act.mode]],
                            (k + 1, 1))
         old = self.memo.p
         return np.column_stack([np.interp(knots + dt, knots, old[:, j]) for j in range(3)])
 
-    def _advance_act(self, st: Is1State, vals, travel):
+    def _advance_act(self, vals, travel, aux):
         """(actuator state at t + δt, the command over [t, t + δt])."""
         mode = self.act.mode
         if mode == "wing":
             return np.array([vals[0]]), np.array([vals[0]])
-        if mode == "winch":
-            return np.array([travel[1], vals[1]]), np.array([vals[0], vals[1]])
+        if mode == "winch":  # the core's length and active elements at t + δt
+            return (np.array([aux[0, 6], vals[1], aux[0, 7]]),
+                    np.array([vals[0], vals[1], travel[0], travel[1]]))
         return np.array([vals[1]]), np.array([vals[0], vals[1]])
 
 
@@ -380,6 +435,13 @@ def _solve(pb: _Problem, p0: np.ndarray):
                     jac = jac + np.outer(dy - jac @ dp, dp) / (dp @ dp)
                     pf, pred, e, cost = q, pred2, e2, c2
                     mu, accepted = max(mu / 3.0, 1e-6), True
+                    if (float(np.max(np.abs(dy))) < 0.5 * opt.tol_is1
+                            and float(np.hypot(dp[0], dp[1])) * opt.settle_is1 < opt.tol_is1):
+                        # the step taken moved no predicted sonar position by half the
+                        # tolerance: stagnation at the actuator's stop, where the
+                        # Broyden sensitivity still credits the clipped knots
+                        memo.jac = jac
+                        return pf, pred, it, cost
                     break
             if not fresh:
                 jac, fresh, memo.jac_age = _jacobian(pb, pf, pred[0]), True, 0
@@ -390,7 +452,13 @@ def _solve(pb: _Problem, p0: np.ndarray):
         if accepted:
             fresh = False
         elif fresh and mu > 1e6:
-            break
+            # no decreasing step even along the gradient with a fresh sensitivity: a
+            # minimum of the cost within the actuator's limits (the clipped range and rate
+            # make it a kinked one; the residual depth error is then what the means can do,
+            # judged by the verdict, not a numerical failure)
+            memo.history.append((pb.t, "stalled", step_change))
+            memo.jac = jac
+            return pf, pred, it, cost
     worst = float(np.max(np.linalg.norm((pred[0] - tgt) / pb.w, axis=1)))
     raise InverseError(
         f"IS1 (rhgn, depth) did not converge at t = {pb.t:.1f} s: after {it} iterations the "

@@ -257,6 +257,8 @@ def _depth_actuator(ax, res, bounds: dict) -> None:
     ax.plot(t, v, color="tab:blue", label=label)
     if lim in bounds:
         _limit_lines(ax, bounds[lim])
+        ax.plot([], [], color="tab:red", ls="--", lw=0.9, label="its range")
+    ax.legend(fontsize=8, loc="upper right")
     ax.set_ylabel(label)
     ax.grid(True, alpha=0.3)
     if t.size > 2:
@@ -264,9 +266,11 @@ def _depth_actuator(ax, res, bounds: dict) -> None:
         ar.plot(t, np.gradient(v, t), color="tab:green", lw=0.9, label=rate_label)
         if rate_lim in bounds:
             u = bounds[rate_lim]["upper"]
-            for s in (-u, u):
-                ar.axhline(s, color="tab:green", ls=":", lw=0.9)
+            for k, s in enumerate((-u, u)):
+                ar.axhline(s, color="tab:green", ls=":", lw=1.2,
+                           label="rate limit" if k else None)
         ar.set_ylabel(rate_label, color="tab:green")
+        ar.legend(fontsize=8, loc="lower right")
     ax.set_title(f"depth control: {mode} (limits dashed)", fontsize=9)
 
 

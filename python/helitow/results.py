@@ -355,7 +355,13 @@ class InverseResult(Result):
         """Violations, margins, the limits used and the limiting factor
         (:func:`helitow.verdict.assess`)."""
         cfg = self._config()
-        return assess(self, cfg, coupled_layout(cfg.cable.n_elements))
+        return assess(self, cfg, self.layout)
+
+    @property
+    def layout(self):
+        """The coupled state's layout of the recorded ``x`` (with a winch: N_max elements,
+        the inactive nodes parked at the suspension point)."""
+        return coupled_layout((self.arrays["x"].shape[0] - len(coupled_layout(2))) // 6 + 2)
 
     @property
     def verdict(self) -> str:

@@ -33,8 +33,8 @@ from .frames import dcm_body_to_ned
 from .states import StateLayout
 from .uh60 import collective_at_075
 
-__all__ = ["VERDICTS", "LIMIT_NAMES", "STOP_LIMITS", "DEPTH_LIMITS", "Bound", "bounds", "quantities", "assess",
-           "power_available", "isa_pressure_ratio"]
+__all__ = ["VERDICTS", "LIMIT_NAMES", "STOP_LIMITS", "DEPTH_LIMITS", "Bound", "bounds",
+           "quantities", "assess", "power_available", "isa_pressure_ratio"]
 
 VERDICTS = ("feasible", "infeasible", "unresolved", "incomplete")
 
