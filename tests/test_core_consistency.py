@@ -75,7 +75,7 @@ def test_every_schema_field_reaches_rust_and_back(cfg):
 
     sent = json.loads(cfg.core_json())
     assert json.loads(helitow._core.schema_roundtrip(cfg.core_json())) == sent
-    assert set(sent) == {"environment", "cable", "sonar", "helicopter"}
+    assert set(sent) == {"environment", "cable", "sonar", "helicopter", "winch"}
 
 
 @pytest.mark.parametrize("section", ["cable", "sonar", "helicopter"])

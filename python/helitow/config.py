@@ -33,6 +33,7 @@ __all__ = [
     "Sonar",
     "Flight",
     "Simulation",
+    "Winch",
     "Helicopter",
     "MainRotor",
     "TailRotor",
@@ -153,6 +154,18 @@ class Simulation:
     """Numerics: dt, the RK4 step of SM2 [s]."""
 
     dt: float = _f(">0", "s")
+
+
+@dataclass(frozen=True)
+class Winch:
+    """The winch at the suspension point: max_rate of pay-out and haul-in [m/s],
+    max_acceleration of the line speed [m/s^2], min_length and max_length of the
+    unstretched cable [m] (the core allocates nodes for max_length)."""
+
+    max_rate: float = _f(">0", "m/s")
+    max_acceleration: float = _f(">0", "m/s^2")
+    min_length: float = _f(">0", "m")
+    max_length: float = _f(">0", "m")
 
 
 @dataclass(frozen=True)
@@ -365,6 +378,7 @@ _SECTIONS = {
     "sonar": Sonar,
     "flight": Flight,
     "simulation": Simulation,
+    "winch": Winch,
     "helicopter": Helicopter,
     "inverse": Inverse,
     "limits": MissionLimits,
@@ -381,6 +395,7 @@ class Config:
     sonar: Sonar
     flight: Flight
     simulation: Simulation
+    winch: Winch
     helicopter: Helicopter
     inverse: Inverse
     limits: MissionLimits
@@ -411,7 +426,7 @@ class Config:
         return _build(raw, self.source)
 
     def core_json(self) -> str:
-        """The sections the Rust core reads (environment, cable, sonar, helicopter) as
+        """The sections the Rust core reads (environment, cable, sonar, helicopter, winch) as
         JSON, in ``to_dict``'s form: the schema of ``rust/core/src/config.rs``, which
         rejects a missing or an unknown key."""
         d = self.to_dict()
@@ -419,7 +434,7 @@ class Config:
 
 
 #: The sections of :class:`Config` the Rust core's schema mirrors.
-CORE_SECTIONS = ("environment", "cable", "sonar", "helicopter")
+CORE_SECTIONS = ("environment", "cable", "sonar", "helicopter", "winch")
 
 
 def _plain(obj: Any) -> Any:
@@ -614,6 +629,9 @@ def _build(raw: dict, source: str | None) -> Config:
     if cfg.flight.speed > vne:
         raise ConfigError(f"flight.speed: {cfg.flight.speed:g} m/s is above the never-exceed "
                           f"speed limits.never_exceed_speed = {vne:g} m/s")
+    if cfg.winch.min_length > cfg.winch.max_length:
+        raise ConfigError("winch.min_length: must not exceed winch.max_length, got "
+                          f"{cfg.winch.min_length:g} > {cfg.winch.max_length:g} m")
     c = cfg.cable
     derived = (c.l0, c.damping, c.omega_axial) if c.l0 > 0 else (c.l0,)
     if not (c.l0 > 0 and all(math.isfinite(x) for x in derived) and c.omega_axial > 0):

@@ -207,6 +207,46 @@ fn node(x: &[f64], ends: &CableEnds, j: usize, n: usize) -> (V3, V3) {
     }
 }
 
+/// The top element (node 0 to node 1) when its rest length differs from the others' (a
+/// winch, [`crate::winch`]): its rest length ℓ_t [m] and its rate [m/s], and the lumped mass
+/// [kg] and displaced volume [m³] of node 1.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct TopElement {
+    pub rest_length: f64,
+    pub rest_rate: f64,
+    pub node_mass: f64,
+    pub node_volume: f64,
+}
+
+/// Rest length ℓ0 of the elements, lumped mass and volume of an inner node, and the top
+/// element. [`CableParams::lumping`] is the seed's uniform cable.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Lumping {
+    pub l0: f64,
+    pub node_mass: f64,
+    pub node_volume: f64,
+    pub top: TopElement,
+}
+
+impl CableParams {
+    /// The seed's lumping: N equal elements of ℓ0 = L0/N, the cable's mass m′L0 shared
+    /// equally by the N − 1 inner nodes.
+    pub fn lumping(&self) -> Lumping {
+        let (l0, node_mass, node_volume) = (self.l0(), self.node_mass(), self.node_volume());
+        Lumping {
+            l0,
+            node_mass,
+            node_volume,
+            top: TopElement {
+                rest_length: l0,
+                rest_rate: 0.0,
+                node_mass,
+                node_volume,
+            },
+        }
+    }
+}
+
 /// Cable right-hand side (seed eq. 1). `x`, `dx`: the 6(N−1) cable states. Returns the end
 /// loads. No allocation.
 pub fn cable_rhs(
@@ -217,14 +257,30 @@ pub fn cable_rhs(
     env: &Env,
     dx: &mut [f64],
 ) -> CableLoads {
+    cable_rhs_lumped(x, ends, fluid, p, env, &p.lumping(), dx)
+}
+
+/// [`cable_rhs`] with the lumping given (`p.n_elements` elements; `p.length` unused). The
+/// top element's strain rate is the material one, ε̇ = (ḋ − (1 + ε) ℓ̇_t)/ℓ_t.
+pub fn cable_rhs_lumped(
+    x: &[f64],
+    ends: &CableEnds,
+    fluid: &Fluid,
+    p: &CableParams,
+    env: &Env,
+    lp: &Lumping,
+    dx: &mut [f64],
+) -> CableLoads {
     let n = p.n_elements;
-    let l0 = p.l0();
-    let m = p.node_mass();
-    let vol = p.node_volume();
+    let (l0, m, vol) = (lp.l0, lp.node_mass, lp.node_volume);
+    let top = &lp.top;
     let ea = p.axial_stiffness;
     let cvd = p.damping;
     let k_w = 0.5 * env.rho_water * p.drag_coefficient * p.diameter * l0;
     let k_a = 0.5 * env.rho_air * p.drag_coefficient * p.diameter * l0;
+    // the same products with ℓ_t (the same rounding as k_w, k_a when ℓ_t = ℓ0)
+    let k_w1 = 0.5 * env.rho_water * p.drag_coefficient * p.diameter * top.rest_length;
+    let k_a1 = 0.5 * env.rho_air * p.drag_coefficient * p.diameter * top.rest_length;
 
     // Accelerations are accumulated as forces in the ṙ slots, positions' rates are velocities.
     // Weight here; buoyancy is added per element below (half of each adjacent element's
@@ -238,6 +294,9 @@ pub fn cable_rhs(
         dx[b + 4] = x[b + 1];
         dx[b + 5] = x[b + 2];
     }
+    if n > 1 {
+        dx[2] = top.node_mass * env.gravity;
+    }
 
     let mut loads = CableLoads::default();
     let (mut ra, mut va) = node(x, ends, 0, n);
@@ -247,8 +306,14 @@ pub fn cable_rhs(
         let len = d.norm();
         let q = d / len;
         let dv = vb - va;
-        let eps = (len - l0) / l0;
-        let eps_dot = dv.dot(&q) / l0;
+        let (le, rate, kw, ka, hv) = if i == 1 {
+            let hv = top.node_volume - 0.5 * vol; // node 1 gets V_1 with element 2's half
+            (top.rest_length, top.rest_rate, k_w1, k_a1, hv)
+        } else {
+            (l0, 0.0, k_w, k_a, 0.5 * vol)
+        };
+        let eps = (len - le) / le;
+        let eps_dot = (dv.dot(&q) - len * rate / le) / le;
         let f_int = ea * eps.max(0.0) + cvd * eps_dot;
         let g = q * f_int; // pulls node i−1 towards i, node i towards i−1
 
@@ -264,18 +329,18 @@ pub fn cable_rhs(
         };
         let mut fh = V3::zeros();
         if s > 0.0 {
-            fh += element_drag(&(vm - fluid.current), &q, k_w, p.drag_model) * s;
+            fh += element_drag(&(vm - fluid.current), &q, kw, p.drag_model) * s;
         }
         if s < 1.0 && p.air_drag {
-            fh += element_drag(&(vm - fluid.wind), &q, k_a, p.drag_model) * (1.0 - s);
+            fh += element_drag(&(vm - fluid.wind), &q, ka, p.drag_model) * (1.0 - s);
         }
         loads.drag_power += fh.dot(&vm);
-        loads.damping_power -= cvd * eps_dot * eps_dot * l0;
+        loads.damping_power -= cvd * eps_dot * eps_dot * le;
 
         // Drag and buoyancy of the element in equal halves on its two nodes (seed §2.2);
         // the end points (suspension point, sonar joint) receive the drag half only.
         let rho_e = s * env.rho_water + (1.0 - s) * env.rho_air;
-        let half_buoyancy = 0.5 * rho_e * vol * env.gravity; // upward
+        let half_buoyancy = rho_e * hv * env.gravity; // upward
         let half = fh * 0.5;
         let fa = g + half; // on node i−1
         let fb = half - g; // on node i
@@ -298,9 +363,10 @@ pub fn cable_rhs(
         ra = rb;
         va = vb;
     }
-    let inv_m = 1.0 / m;
+    let (inv_m, inv_m1) = (1.0 / m, 1.0 / top.node_mass);
     for j in 1..n {
         let b = 6 * (j - 1);
+        let inv_m = if j == 1 { inv_m1 } else { inv_m };
         dx[b] *= inv_m;
         dx[b + 1] *= inv_m;
         dx[b + 2] *= inv_m;

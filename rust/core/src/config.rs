@@ -23,6 +23,7 @@ use crate::heli::tail_rotor::TailRotorParams;
 use crate::math::{M3, V3};
 use crate::sm2::Sm2Params;
 use crate::sonar::{SonarParams, Surface as SonarSurface, SurfaceKind};
+use crate::winch::WinchLimits;
 
 type Vec3 = [f64; 3];
 
@@ -201,6 +202,27 @@ pub struct Helicopter {
     pub engines: Engines,
 }
 
+/// `[winch]`: the winch at the suspension point ([`crate::winch`]).
+#[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct Winch {
+    pub max_rate: f64,
+    pub max_acceleration: f64,
+    pub min_length: f64,
+    pub max_length: f64,
+}
+
+impl Winch {
+    pub fn limits(&self) -> WinchLimits {
+        WinchLimits {
+            max_rate: self.max_rate,
+            max_acceleration: self.max_acceleration,
+            min_length: self.min_length,
+            max_length: self.max_length,
+        }
+    }
+}
+
 /// The sections of the configuration the core reads.
 #[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
 #[serde(deny_unknown_fields)]
@@ -209,6 +231,7 @@ pub struct CoreConfig {
     pub cable: Cable,
     pub sonar: Sonar,
     pub helicopter: Helicopter,
+    pub winch: Winch,
 }
 
 /// The packaged configuration file.
@@ -230,6 +253,7 @@ struct TomlDocument {
     cable: Cable,
     sonar: TomlSonar,
     helicopter: Helicopter,
+    winch: Winch,
 }
 
 /// `[sonar]` as the TOML gives it: the inertia may be the diagonal.
@@ -275,6 +299,7 @@ impl CoreConfig {
             cable: doc.cable,
             sonar,
             helicopter: doc.helicopter,
+            winch: doc.winch,
         })
     }
 

@@ -19,6 +19,7 @@ pub mod sim;
 pub mod sm2;
 pub mod sonar;
 pub mod states;
+pub mod winch;
 
 pub use cable::{CableEnds, CableLoads, CableParams, CableSystem, DragModel, Env, Fluid};
 pub use path::PointPath;

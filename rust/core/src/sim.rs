@@ -25,6 +25,9 @@ pub trait Simulate: OdeSystem {
     fn outputs(&mut self, _t: f64, _x: &[f64], _dx: &mut [f64], _out: &mut [f64]) {}
     /// Set the inputs of step `k` (0-based, from t0 + k dt) before it is taken.
     fn before_step(&mut self, _k: usize) {}
+    /// After a step, at its end time `t`: discrete changes of the state (a winch adds or
+    /// removes cable nodes, [`crate::winch`]).
+    fn after_step(&mut self, _t: f64, _x: &mut [f64]) {}
     /// The blocks of the state vector (to name a failing state).
     fn layout(&self) -> Layout;
 }
@@ -155,6 +158,7 @@ impl<S: Simulate> Run<S> {
             self.rk
                 .step(&mut self.sys, t0 + k as f64 * dt, &mut tr.x, dt);
             let t = t0 + (k + 1) as f64 * dt;
+            self.sys.after_step(t, &mut tr.x);
             tr.steps_done = k + 1;
             tr.t_final = t;
             if let Some(index) = first_non_finite(&tr.x) {
