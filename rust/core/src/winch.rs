@@ -527,7 +527,9 @@ impl Simulate for Sm2Winch {
     }
     fn outputs(&mut self, t: f64, x: &[f64], dx: &mut [f64], out: &mut [f64]) {
         let inp = self.input_at(t);
-        let f = sm2_winch_rhs(t, x, &inp, &self.params, &self.winch, dx).cable.top;
+        let f = sm2_winch_rhs(t, x, &inp, &self.params, &self.winch, dx)
+            .cable
+            .top;
         out[..6].copy_from_slice(&[f.x, f.y, f.z, inp.r0.x, inp.r0.y, inp.r0.z]);
         out[6..].copy_from_slice(&winch_outputs(&self.winch, inp.theta_w, t));
     }
@@ -645,7 +647,10 @@ mod tests {
         assert!((s.antiderivative(5.0) - 0.5).abs() < 1e-15);
         // the midpoint of a linear piece: ∫1..2 of (2 - 2(t-1)) = 1
         assert!((s.antiderivative(2.0) - 1.0).abs() < 1e-15);
-        assert_eq!(s.critical_times(0.0, 10.0), vec![1.0, 3.0, 4.0, 2.0, 3.0 + 2.0 / 3.0]);
+        assert_eq!(
+            s.critical_times(0.0, 10.0),
+            vec![1.0, 3.0, 4.0, 2.0, 3.0 + 2.0 / 3.0]
+        );
         assert!(Schedule::new(vec![1.0, 1.0], vec![0.0, 0.0], "x").is_err());
         assert!(Schedule::new(vec![], vec![], "x").is_err());
     }
