@@ -40,6 +40,8 @@ use crate::sm2::{Sm2Input, Sm2Out, Sm2Params};
 use crate::sonar::{joint_motion, sonar_rhs};
 use crate::states::Layout;
 
+mod resume;
+
 /// A node is inserted when the top element's rest length exceeds this many ℓ0.
 pub const SPLIT_ABOVE: f64 = 1.5;
 /// Node 1 is merged into node 2 when the top element's rest length falls below this.
