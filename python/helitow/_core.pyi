@@ -47,6 +47,17 @@ class Path:
         """Cubic Hermite through (t [s], r (k x 3) [m], v (k x 3) [m/s])."""
 
 @final
+class Schedule:
+    """A piecewise-linear function of time through (t [s], values), held constant outside:
+    the wing incidence theta_w(t) [rad] or the winch's pay-out rate L_dot(t) [m/s]."""
+
+    def __new__(cls, t: _F, values: _F, what: str = "schedule") -> Schedule: ...
+    @staticmethod
+    def constant(value: float) -> Schedule: ...
+    def __call__(self, t: float) -> float:
+        """The value at time t."""
+
+@final
 class Failure:
     """The first non-finite state of a run."""
 
@@ -118,13 +129,22 @@ class Sm2Model:
     def rhs(self, x: _F, u: _F) -> tuple[_F, _F, _F]:
         """Right-hand side at state ``x`` and the 13 inputs ``u`` (``sm2_input_names()``):
         (x_dot, force on the suspension point NED [N], force on the sonar joint NED [N])."""
+    @property
+    def winch_elements(self) -> int:
+        """Elements allocated with a winch, N_max (from ``winch.max_length``)."""
+    def winch_stable_step(self, speed: float) -> float:
+        """A safe RK4 step [s] with a winch at normal fluid speed ``speed`` [m/s]."""
     def simulate(
         self, x0: _F, steps: Steps, path: Path, inputs: Sm2Inputs,
-        callback: Callable[[float, float], object] | None = None,
+        callback: Callable[[float, float], object] | None = None, *,
+        length_rate: Schedule | None = None, theta_w: Schedule | None = None,
     ) -> Trajectory:
         """Forward simulation with the suspension point on ``path``; ``callback(t_done,
         t_total)`` between chunks. Outputs (n_s x 6): the force on the suspension point
-        NED [N], its position NED [m]."""
+        NED [N], its position NED [m]. With ``length_rate`` (the winch's pay-out rate
+        [m/s]) or ``theta_w`` (wing incidence [rad]) schedules: 6(N_max - 1) + 12 states
+        (``x0`` may be a state of the configured cable) and 4 more outputs: cable length
+        [m], active elements, theta_w [rad], pay-out rate [m/s]."""
     def simulate_cable(self, x0: _F, steps: Steps, ends: CableEnds) -> Trajectory:
         """The cable alone (6(N-1) states) with its ends prescribed. Outputs (n_s x 6): the
         force of the cable on its top end and on its bottom end, NED [N]."""
@@ -193,10 +213,17 @@ class CoupledModel:
         """Stable RK4 step bound of the cable [s] at normal speed ``speed`` [m/s]."""
     def suspension_point(self, xh: _F) -> tuple[_F, _F]:
         """Suspension point position and velocity (NED) of a helicopter state."""
-    def simulate(self, x0: _F, steps: Steps, inputs: CoupledInputs) -> Trajectory:
+    @property
+    def winch_elements(self) -> int:
+        """Elements allocated with a winch, N_max (from ``winch.max_length``)."""
+    def simulate(
+        self, x0: _F, steps: Steps, inputs: CoupledInputs, *,
+        length_rate: Schedule | None = None, theta_w: Schedule | None = None,
+    ) -> Trajectory:
         """Integrate with the gusts of ``inputs``, one per step. Outputs (n_s x 8): the
         cable force on the helicopter NED [N], the suspension point NED [m], main- and
-        tail-rotor power [W]."""
+        tail-rotor power [W]. With ``length_rate`` or ``theta_w`` schedules (as in
+        ``Sm2Model.simulate``): 25 + 6(N_max - 1) + 12 states and the 4 winch outputs."""
 
 def state_layout(system: _System, n_elements: int = 0) -> list[tuple[str, int, int]]:
     """The ordered blocks (name, start, length) of a system's state vector."""

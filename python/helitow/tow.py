@@ -8,7 +8,7 @@ from __future__ import annotations
 
 import functools
 import math
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -26,6 +26,7 @@ __all__ = [
     "TowTrim",
     "trim_tow",
     "simulate_tow",
+    "WINCH_OUTPUTS",
     "stable_step",
     "sm2_model",
     "sm2_input",
@@ -362,11 +363,35 @@ def _make_trim(prob: _TrimProblem, x, u, z, hist, r) -> TowTrim:
     )
 
 
+#: A time schedule: a number (held) or (t [s], values) knots, piecewise linear.
+ScheduleLike = float | tuple[Sequence[float] | np.ndarray, Sequence[float] | np.ndarray]
+
+#: Labels of the ``winch`` array of a :func:`simulate_tow` result with a winch or a
+#: wing-incidence schedule: unstretched length [m], active elements, theta_w [rad], pay-out
+#: rate [m/s].
+WINCH_OUTPUTS = ("cable_length", "active_elements", "wing_incidence", "length_rate")
+
+
+def _schedule(name: str, value: ScheduleLike) -> _core.Schedule:
+    """A :class:`helitow._core.Schedule` from a number or (t, values) knots."""
+    if isinstance(value, tuple):
+        if len(value) != 2:
+            raise ConfigError(f"{name}: expected a number or a pair (t, values)")
+        t, v = (np.ascontiguousarray(np.atleast_1d(a), dtype=float) for a in value)
+        try:
+            return _core.Schedule(t, v, name)
+        except ValueError as e:
+            raise ConfigError(str(e)) from None
+    _check_finite(name, value)
+    return _core.Schedule.constant(float(value))
+
+
 def simulate_tow(config: Config, x0, duration: float, *, velocity=None, start=None,
                  path: tuple[np.ndarray, np.ndarray, np.ndarray] | None = None,
-                 theta_w: float | None = None, dt: float | None = None,
+                 theta_w: ScheduleLike | None = None, dt: float | None = None,
                  sample_dt: float = 0.1, t0: float = 0.0,
-                 callback: Callable[[float, float], None] | None = None) -> TowResult:
+                 callback: Callable[[float, float], None] | None = None,
+                 length_rate: ScheduleLike | None = None) -> TowResult:
     """Forward simulation of SM2, entirely in Rust, with the suspension point prescribed.
 
     Either ``velocity`` (NED [m/s], constant, from ``start`` [m], default the point at
@@ -375,24 +400,50 @@ def simulate_tow(config: Config, x0, duration: float, *, velocity=None, start=No
     every ``sample_dt`` [s] (rounded to whole steps). ``callback(t_done, t_total)`` is
     called between chunks of steps.
 
+    ``theta_w`` [rad] is the wing incidence: a number, or (t [s], theta_w [rad]) knots of a
+    piecewise-linear schedule. ``length_rate`` [m/s] is the winch's pay-out rate (> 0 pays
+    out, < 0 hauls in; a number or (t, rate) knots), from the unstretched ``cable.length``
+    at ``t0``; the rate, its slope and the length are checked against ``[winch]``
+    (:class:`ValueError` naming the limit). With either schedule the state has the winch's
+    N_max = ``sm2_model(config).winch_elements`` elements (``x0`` may be a state of the
+    configured cable; the nodes not yet paid out are parked at the suspension point),
+    ``metadata["n_elements"]`` is N_max, ``dt`` defaults to at most the winch's stable
+    step, and ``result.get("winch", name)`` gives per sample each of
+    :data:`WINCH_OUTPUTS`.
+
     Raises :class:`SimulationError` naming the time, block and state that went non-finite;
     its ``result`` holds the samples computed until then.
     """
     model = sm2_model(config)
     n = config.cable.n_elements
     _check_finite("duration", duration, nonneg=True)
-    dt = config.simulation.dt if dt is None else dt
+    scheduled = length_rate is not None or isinstance(theta_w, tuple)
+    sched: dict[str, _core.Schedule] = {}
+    if length_rate is not None:
+        sched["length_rate"] = _schedule("length_rate", length_rate)
+    if isinstance(theta_w, tuple):
+        sched["theta_w"] = _schedule("theta_w", theta_w)
+    if dt is None:
+        dt = config.simulation.dt
+        if length_rate is not None:
+            speed = config.flight.speed + float(np.linalg.norm(config.environment.current))
+            dt = min(dt, model.winch_stable_step(speed))
     _check_finite("dt", dt, positive=True)
     _check_finite("sample_dt", sample_dt, positive=True)
     x0 = np.ascontiguousarray(x0, dtype=float)
-    if x0.shape != (model.n_states,):
-        raise ValueError(f"x0 must have {model.n_states} SM2 states for N = {n}")
+    n_out = model.winch_elements if length_rate is not None else n
+    allowed = {model.n_states, 6 * (n_out - 1) + 12}
+    if x0.shape not in {(k,) for k in allowed}:
+        raise ValueError(f"x0 must have {model.n_states} SM2 states for N = {n}"
+                         + (f" or {6 * (n_out - 1) + 12} for the winch's N_max = {n_out}"
+                            if n_out != n else ""))
     n_steps = int(round(duration / dt))
     every = max(1, int(round(sample_dt / dt)))
     env = config.environment
     cur = np.asarray(env.current, float)
     wind = np.asarray(env.wind, float)
-    tw = config.sonar.wing_incidence if theta_w is None else float(theta_w)
+    tw = (config.sonar.wing_incidence if theta_w is None or isinstance(theta_w, tuple)
+          else float(theta_w))
     if path is not None:
         pt, pr, pv = (np.ascontiguousarray(a, dtype=float) for a in path)
         point = _core.Path.hermite(pt, pr, pv)
@@ -402,15 +453,15 @@ def simulate_tow(config: Config, x0, duration: float, *, velocity=None, start=No
               else np.asarray(start, float))
         point = _core.Path.linear(r0, v, t0)
     run = model.simulate(x0, _core.Steps(dt, n_steps, every, t0), point,
-                         _core.Sm2Inputs(cur, wind, tw), callback)
+                         _core.Sm2Inputs(cur, wind, tw), callback, **sched)
     samples, aux, fail = run.samples, run.outputs, run.failure
     t = t0 + dt * every * np.arange(1, samples.shape[0] + 1)
-    names = sm2_state_names(n)
+    names = sm2_state_names(n_out)
     meta = {
         "version": _core.__version__,
         "config": config.to_dict(),
         "dt": dt,
-        "n_elements": n,
+        "n_elements": n_out,
         "t0": t0,
         "seed": None,
         "wing_incidence": tw,
@@ -422,11 +473,15 @@ def simulate_tow(config: Config, x0, duration: float, *, velocity=None, start=No
         msg = (f"SM2 simulation diverged at t = {tf_:.4f} s: {block} state '{state}' "
                f"(index {idx}) became non-finite (dt = {dt} s; stable step for "
                f"N = {n} is about {stable_step(config):.4g} s)")
-    res = TowResult(t, {"x": samples.T, "suspension_force": aux[:, :3].T,
-                        "suspension_position": aux[:, 3:6].T},
-                    {"x": names, "suspension_force": ("fx_e", "fy_e", "fz_e"),
-                     "suspension_position": ("x_e", "y_e", "z_e")},
-                    success=ok, message=msg or "completed", metadata=meta)
+    arrays = {"x": samples.T, "suspension_force": aux[:, :3].T,
+              "suspension_position": aux[:, 3:6].T}
+    labels = {"x": names, "suspension_force": ("fx_e", "fy_e", "fz_e"),
+              "suspension_position": ("x_e", "y_e", "z_e")}
+    if scheduled:
+        arrays["winch"], labels["winch"] = aux[:, 6:10].T, WINCH_OUTPUTS
+        meta["winch"] = {"length_rate": length_rate is not None,
+                         "configured_elements": n}
+    res = TowResult(t, arrays, labels, success=ok, message=msg or "completed", metadata=meta)
     if not ok:
         raise SimulationError(msg, t=tf_, block=block, state=state, index=idx, result=res)
     return res

@@ -21,6 +21,7 @@ use helitow_core::math::V3;
 use helitow_core::sim::{self, heli_diagnostics, Run, Simulate, Sm1};
 use helitow_core::sm2::{sm2_rhs, Sm2Input, Sm2Params, Sm2System};
 use helitow_core::states::{self, Layout};
+use helitow_core::winch::{self, embed_state, CoupledWinch, Sm2Winch, WinchCable, WinchLimits};
 use helitow_core::PointPath;
 use numpy::ndarray::Array2;
 use numpy::{IntoPyArray, PyArray1, PyArray2, PyReadonlyArray1, PyReadonlyArray2};
@@ -105,6 +106,69 @@ impl Path {
     }
 }
 
+/// A piecewise-linear function of time through (t [s], values), held constant outside:
+/// the sonar's wing incidence θ_w(t) [rad] or the winch's pay-out rate L̇(t) [m/s].
+#[pyclass(frozen, module = "helitow._core")]
+struct Schedule(winch::Schedule);
+
+#[pymethods]
+impl Schedule {
+    #[new]
+    #[pyo3(signature = (t, values, what="schedule"))]
+    fn new(t: In1, values: In1, what: &str) -> PyResult<Self> {
+        let (t, v) = (t.as_slice()?.to_vec(), values.as_slice()?.to_vec());
+        Ok(Schedule(winch::Schedule::new(t, v, what).map_err(err)?))
+    }
+
+    /// A constant value.
+    #[staticmethod]
+    fn constant(value: f64) -> Self {
+        Schedule(winch::Schedule::constant(value))
+    }
+
+    /// The value at time t.
+    fn __call__(&self, t: f64) -> f64 {
+        self.0.eval(t)
+    }
+}
+
+/// The winch of a run: the configured cable at t0, paid out at `rate` (None: no winch)
+/// until the run's end, checked against the configuration's `[winch]` limits.
+fn winch_cable(
+    base: helitow_core::CableParams,
+    limits: &WinchLimits,
+    rate: Option<&Schedule>,
+    steps: &sim::Steps,
+) -> PyResult<WinchCable> {
+    match rate {
+        None => Ok(WinchCable::fixed(base)),
+        Some(r) => {
+            let t_end = steps.t0 + steps.n_steps as f64 * steps.dt;
+            WinchCable::new(base, limits, r.0.clone(), steps.t0, t_end).map_err(err)
+        }
+    }
+}
+
+/// `x0` in the winch's layout (`front` states before the cable: 25 for the coupled model):
+/// as given when it has that size, or a state of the configured cable with the extra nodes
+/// parked at (r0, v0).
+fn winch_state(w: &WinchCable, x0: &In1, front: usize, r0: V3, v0: V3) -> PyResult<Vec<f64>> {
+    let x = x0.as_slice()?;
+    let full = front + w.n_states() + 12;
+    let configured = front + 6 * (w.base.n_elements - 1) + 12;
+    if x.len() == full {
+        return Ok(x.to_vec());
+    }
+    if x.len() != configured {
+        let msg = format!("x0 must have {configured} or, with the winch, {full} entries");
+        return Err(err(format!("{msg}, got {}", x.len())));
+    }
+    let mut out = vec![0.0; full];
+    out[..front].copy_from_slice(&x[..front]);
+    embed_state(w, &x[front..], &r0, &v0, &mut out[front..]);
+    Ok(out)
+}
+
 /// The first non-finite state of a run.
 #[pyclass(frozen, get_all, module = "helitow._core")]
 struct Failure {
@@ -163,12 +227,12 @@ fn trajectory(py: Python<'_>, tr: sim::Trajectory) -> PyResult<Trajectory> {
 fn run<S: Simulate + Send>(
     py: Python<'_>,
     sys: S,
-    x0: In1,
+    x0: &[f64],
     steps: &Steps,
     chunk: usize,
     callback: Option<&Bound<'_, PyAny>>,
 ) -> PyResult<Trajectory> {
-    let mut r = Run::new(sys, x0.as_slice()?, steps.0).map_err(err)?;
+    let mut r = Run::new(sys, x0, steps.0).map_err(err)?;
     while !r.finished() {
         py.detach(|| r.advance(chunk));
         py.check_signals()?;
@@ -181,10 +245,6 @@ fn run<S: Simulate + Send>(
 
 fn config(json: &str) -> PyResult<CoreConfig> {
     CoreConfig::from_json(json).map_err(err)
-}
-
-fn sm2_params(json: &str) -> PyResult<Sm2Params> {
-    config(json)?.sm2_params().map_err(err)
 }
 
 /// The steady inputs of SM2: water current and wind NED [m/s], wing incidence θ_w [rad].
@@ -225,6 +285,7 @@ impl CableEnds {
 #[pyclass(frozen, module = "helitow._core")]
 struct Sm2Model {
     params: Sm2Params,
+    winch: WinchLimits,
 }
 
 #[pymethods]
@@ -232,7 +293,22 @@ impl Sm2Model {
     /// From the JSON of the core schema (`Config.core_json()`).
     #[new]
     fn new(config_json: &str) -> PyResult<Self> {
-        Ok(Sm2Model { params: sm2_params(config_json)? })
+        let c = config(config_json)?;
+        Ok(Sm2Model { params: c.sm2_params().map_err(err)?, winch: c.winch.limits() })
+    }
+
+    /// Elements allocated with a winch, N_max (from `winch.max_length`): a winch run's
+    /// state has 6(N_max − 1) + 12 entries, the inactive nodes parked at the suspension
+    /// point.
+    #[getter]
+    fn winch_elements(&self) -> usize {
+        WinchCable::n_max_for(&self.params.cable, self.winch.max_length)
+    }
+
+    /// A stable RK4 step [s] with a winch at normal fluid speed `speed` [m/s]: the fixed
+    /// cable's times `helitow_core::winch::STEP_FACTOR` (a short top element).
+    fn winch_stable_step(&self, speed: f64) -> f64 {
+        self.stable_step(speed) * winch::STEP_FACTOR
     }
 
     /// Number of SM2 states, 6(N−1) + 12.
@@ -263,7 +339,15 @@ impl Sm2Model {
 
     /// Forward simulation with the suspension point on `path`. Outputs (n_s × 6): the
     /// force on the suspension point NED [N], its position NED [m].
-    #[pyo3(signature = (x0, steps, path, inputs, callback=None))]
+    ///
+    /// With `length_rate` (the winch's pay-out rate L̇(t) [m/s], checked against
+    /// `[winch]`) or `theta_w` (the wing incidence θ_w(t) [rad], replacing the inputs'), the
+    /// state has the winch's 6(N_max − 1) + 12 entries (`x0` may be a state of the
+    /// configured cable: the extra nodes are parked at the suspension point; without a
+    /// winch N_max = N) and 4 more outputs follow: the unstretched cable length [m], the
+    /// active elements, θ_w [rad], L̇ [m/s].
+    #[pyo3(signature = (x0, steps, path, inputs, callback=None, *, length_rate=None, theta_w=None))]
+    #[allow(clippy::too_many_arguments)]
     fn simulate(
         &self,
         py: Python<'_>,
@@ -272,15 +356,21 @@ impl Sm2Model {
         path: PyRef<'_, Path>,
         inputs: PyRef<'_, Sm2Inputs>,
         callback: Option<&Bound<'_, PyAny>>,
+        length_rate: Option<PyRef<'_, Schedule>>,
+        theta_w: Option<PyRef<'_, Schedule>>,
     ) -> PyResult<Trajectory> {
-        let sys = Sm2System {
-            params: self.params.clone(),
-            path: path.0.clone(),
-            fluid: inputs.fluid,
-            theta_w: inputs.theta_w,
-            last: Default::default(),
-        };
-        run(py, sys, x0, &steps, CHUNK_TOW, callback)
+        let (params, path, fluid) = (self.params.clone(), path.0.clone(), inputs.fluid);
+        if length_rate.is_none() && theta_w.is_none() {
+            let theta_w = inputs.theta_w;
+            let sys = Sm2System { params, path, fluid, theta_w, last: Default::default() };
+            return run(py, sys, x0.as_slice()?, &steps, CHUNK_TOW, callback);
+        }
+        let winch = winch_cable(params.cable, &self.winch, length_rate.as_deref(), &steps.0)?;
+        let theta_w = theta_w.map_or(winch::Schedule::constant(inputs.theta_w), |s| s.0.clone());
+        let (r0, v0) = path.eval(steps.0.t0);
+        let x = winch_state(&winch, &x0, 0, r0, v0)?;
+        let sys = Sm2Winch { params, path, fluid, theta_w, winch, last: Default::default() };
+        run(py, sys, &x, &steps, CHUNK_TOW, callback)
     }
 
     /// The cable alone (N − 1 inner nodes, 6(N−1) states) with its ends prescribed, like
@@ -290,7 +380,7 @@ impl Sm2Model {
         let (top, bottom) = (ends.top.clone(), ends.bottom.clone());
         let (params, env, fluid) = (self.params.cable, self.params.env, ends.fluid);
         let sys = CableSystem { params, env, fluid, top, bottom, last: Default::default() };
-        run(steps.py(), sys, x0, &steps, CHUNK_TOW, None)
+        run(steps.py(), sys, x0.as_slice()?, &steps, CHUNK_TOW, None)
     }
 
     /// A straight-line cable state from r0 to rn with every node moving at v (NED), for
@@ -409,7 +499,7 @@ impl HeliModel {
     /// sampled states.
     fn simulate(&self, x0: In1, steps: PyRef<Steps>, inputs: PyRef<HeliInputs>) -> Traj {
         let sys = Sm1 { params: &self.params, input: inputs.0 };
-        run(steps.py(), sys, x0, &steps, CHUNK_HELI, None)
+        run(steps.py(), sys, x0.as_slice()?, &steps, CHUNK_HELI, None)
     }
 }
 
@@ -440,15 +530,24 @@ impl CoupledInputs {
 #[pyclass(frozen, module = "helitow._core")]
 struct CoupledModel {
     params: CoupledParams<Airfoil>,
+    winch: WinchLimits,
 }
 
 #[pymethods]
 impl CoupledModel {
-    /// From the helicopter's parameters and the JSON of the core schema (cable, sonar).
+    /// From the helicopter's parameters and the JSON of the core schema (cable, sonar,
+    /// winch).
     #[new]
     fn new(heli: PyRef<'_, HeliParams>, config_json: &str) -> PyResult<Self> {
-        let params = CoupledParams { heli: heli.params.clone(), sm2: sm2_params(config_json)? };
-        Ok(CoupledModel { params })
+        let c = config(config_json)?;
+        let params = CoupledParams { heli: heli.params.clone(), sm2: c.sm2_params().map_err(err)? };
+        Ok(CoupledModel { params, winch: c.winch.limits() })
+    }
+
+    /// Elements allocated with a winch, N_max (see `Sm2Model.winch_elements`).
+    #[getter]
+    fn winch_elements(&self) -> usize {
+        WinchCable::n_max_for(&self.params.sm2.cable, self.winch.max_length)
     }
 
     /// Number of states, 25 + 6(N−1) + 12.
@@ -474,15 +573,38 @@ impl CoupledModel {
 
     /// Integrate with constant controls and the gusts of `inputs`, one per step. Outputs
     /// (n_s × 8): the cable force on the helicopter NED [N], the suspension point NED [m],
-    /// main- and tail-rotor power [W].
-    fn simulate(&self, x0: In1, steps: PyRef<Steps>, inputs: PyRef<CoupledInputs>) -> Traj {
+    /// main- and tail-rotor power [W]. With `length_rate` or `theta_w` (schedules, as in
+    /// `Sm2Model.simulate`), the state has 25 + 6(N_max − 1) + 12 entries and the 4 winch
+    /// outputs follow.
+    #[pyo3(signature = (x0, steps, inputs, *, length_rate=None, theta_w=None))]
+    fn simulate(
+        &self,
+        x0: In1,
+        steps: PyRef<Steps>,
+        inputs: PyRef<CoupledInputs>,
+        length_rate: Option<PyRef<'_, Schedule>>,
+        theta_w: Option<PyRef<'_, Schedule>>,
+    ) -> Traj {
         let g = inputs.gusts.len();
         if g != 1 && g != steps.0.n_steps {
             return Err(err("gusts must be (1, 3) or (n_steps, 3)"));
         }
-        let sys =
-            sim::Coupled { params: &self.params, input: inputs.input, gusts: inputs.gusts.clone() };
-        run(steps.py(), sys, x0, &steps, CHUNK_HELI, None)
+        let (params, input, gusts) = (&self.params, inputs.input, inputs.gusts.clone());
+        if length_rate.is_none() && theta_w.is_none() {
+            let sys = sim::Coupled { params, input, gusts };
+            return run(steps.py(), sys, x0.as_slice()?, &steps, CHUNK_HELI, None);
+        }
+        let cable = params.sm2.cable;
+        let winch = winch_cable(cable, &self.winch, length_rate.as_deref(), &steps.0)?;
+        let theta_w = theta_w.map_or(winch::Schedule::constant(input.theta_w), |s| s.0.clone());
+        let xh = x0.as_slice()?;
+        if xh.len() < HELI_N_STATES {
+            return Err(err("x0 must hold the 25 helicopter states first"));
+        }
+        let (r0, v0) = suspension_point(&xh[..HELI_N_STATES], &params.heli);
+        let x = winch_state(&winch, &x0, HELI_N_STATES, r0, v0)?;
+        let sys = CoupledWinch { params, input, gusts, theta_w, winch };
+        run(steps.py(), sys, &x, &steps, CHUNK_HELI, None)
     }
 }
 
@@ -556,7 +678,8 @@ mod _core {
     use super::{
         cable_state_names, heli_control_names, heli_state_names, schema_roundtrip, sm2_input_names,
         sonar_state_names, state_layout, state_names, CableEnds, CoupledInputs, CoupledModel,
-        Failure, HeliInputs, HeliModel, HeliParams, Path, Sm2Inputs, Sm2Model, Steps, Trajectory,
+        Failure, HeliInputs, HeliModel, HeliParams, Path, Schedule, Sm2Inputs, Sm2Model, Steps,
+        Trajectory,
     };
     use pyo3::prelude::*;
 
