@@ -93,3 +93,42 @@ def test_a_schedule_outside_the_winch_limits_is_refused_naming_the_limit(cfg12, 
 def test_a_winch_table_that_is_inverted_is_refused(cfg):
     with pytest.raises(ConfigError, match="winch.min_length"):
         cfg.replace(winch={"min_length": 500.0})
+
+
+def test_the_coupled_model_takes_the_schedules_and_a_node_added_does_not_jerk_the_hook(cfg):
+    """The coupled model (helicopter + cable + sonar) from its trim at 10 m/s: a constant
+    wing-incidence schedule is today's run bit for bit; paying out 25 m (N = 6: a node
+    added at 260 m), the length is the rate's integral and the cable's force on the
+    helicopter changes across the node's insertion (16 ms between samples) by no more than its
+    largest change over the second either side (and by under 0.5 %)."""
+    import helitow._core as _core
+    from helitow.coupled import coupled_initial_state, coupled_model, coupled_step
+
+    tow, tr = helitow.trim(cfg, 10.0)
+    x0 = coupled_initial_state(cfg, tow, tr)
+    model, dt = coupled_model(cfg), coupled_step(cfg)
+    env = cfg.environment
+    inp = _core.CoupledInputs(np.ascontiguousarray(tr.controls, dtype=float), np.zeros((1, 3)),
+                              np.asarray(env.current, float), np.asarray(env.wind, float),
+                              cfg.sonar.wing_incidence)
+    steps = _core.Steps(dt, int(round(2.0 / dt)), 10)
+    a = model.simulate(x0, steps, inp)
+    b = model.simulate(x0, steps, inp,
+                       theta_w=_core.Schedule.constant(cfg.sonar.wing_incidence))
+    np.testing.assert_array_equal(a.samples, b.samples)
+    np.testing.assert_array_equal(a.outputs, b.outputs[:, :8])
+    tk, rk = _trapezoid(25.0, 2.0, 4.0)
+    steps = _core.Steps(dt, int(round(tk[-1] / dt)), 10)
+    c = model.simulate(x0, steps, inp, length_rate=_core.Schedule(tk, rk))
+    assert c.failure is None
+    assert c.samples.shape[1] == 25 + 6 * (model.winch_elements - 1) + 12
+    length, n_active = c.outputs[:, 8], c.outputs[:, 9]
+    assert length[-1] == pytest.approx(265.0, abs=1e-9)
+    k = int(np.argmax(n_active == 7))
+    assert n_active[k - 1] == 6 and length[k - 1] <= 260.0 < length[k]
+    jumps = np.linalg.norm(np.diff(c.outputs[:, :3], axis=0), axis=1)
+    around = np.concatenate([jumps[k - 60:k - 2], jumps[k + 1:k + 60]])  # ~1 s either side
+    print(f"force change at the insertion {jumps[k - 1]:.3g} N; either side: median "
+          f"{np.median(around):.3g} N, max {around.max():.3g} N")
+    assert jumps[k - 1] <= around.max()
+    assert jumps[k - 1] < 0.005 * np.linalg.norm(c.outputs[k, :3])
