@@ -16,8 +16,8 @@ __all__ = [
     "cable_state_names", "heli_control_names", "heli_state_names", "schema_roundtrip",
     "sm2_input_names", "sonar_state_names", "state_layout", "state_names", "CableEnds",
     "CoupledInputs", "CoupledModel", "Failure", "HeliInputs", "HeliModel", "HeliParams",
-    "Path", "Schedule", "Sm2Inputs", "Sm2Model", "Steps", "Trajectory", "__version__", "build_profile",
-    "N_BLADES",
+    "Path", "Schedule", "Sm2Inputs", "Sm2Model", "Steps", "Trajectory", "__version__",
+    "build_profile", "N_BLADES",
 ]
 
 __version__: str
