@@ -29,23 +29,33 @@ import numpy as np
 from helitow.cli import write_inverse
 from helitow.maneuvers import Maneuver, Segment
 
-#: means -> (speed [m/s], depth change [m], over [s], turn radius [m])
-CASES = {"wing": (10.0, 8.0, 30.0, 200.0), "winch": (5.0, 4.0, 60.0, 150.0),
-         "altitude": (10.0, 4.0, 30.0, 200.0)}
-START_DEPTH = 20.0  # m
+#: means -> (speed [m/s], depth change [m], over [s], turn radius [m], start depth [m]; None:
+#: the depth of the tow trimmed with the wing at its configured incidence)
+CASES = {"wing": (10.0, 8.0, 30.0, 200.0, 20.0), "winch": (5.0, 4.0, 60.0, 150.0, None),
+         "altitude": (10.0, 4.0, 30.0, 200.0, 20.0)}
+
+
+def start_depth(means: str) -> float:
+    """The sonar's depth at the start [m] (the winch: the 5 m/s trim with the wing at 0,
+    46 m, so that the wing is not held at a large incidence for a shallow start)."""
+    speed, depth = CASES[means][0], CASES[means][4]
+    if depth is None:
+        depth = round(helitow.trim_tow(helitow.load_config(), speed).sonar_depth, 1)
+    return depth
 
 
 def maneuver(means: str, quick: bool = False, extra: float = 0.0) -> Maneuver:
     """The depth change of ``means`` (``extra`` metres more), then a 90 deg right turn (30
     deg with ``quick``) and a straight."""
-    speed, dz, over, radius = CASES[means]
-    segs = [Segment.straight(5.0), Segment.straight(over, depth=START_DEPTH + dz + extra),
+    speed, dz, over, radius, _ = CASES[means]
+    z0 = start_depth(means)
+    segs = [Segment.straight(5.0), Segment.straight(over, depth=z0 + dz + extra),
             Segment.straight(10.0 if quick else 20.0),
             Segment.turn(radius, angle_deg=30.0 if quick else 90.0)]
     if not quick:
         segs.append(Segment.straight(15.0))
     return Maneuver(speed=speed, segments=tuple(segs), altitude=50.0, cable_length=240.0,
-                    depth=START_DEPTH, name=f"depth_{means}{'_infeasible' if extra else ''}")
+                    depth=z0, name=f"depth_{means}{'_infeasible' if extra else ''}")
 
 
 def run(means: str, out: str, quick: bool = False, infeasible: bool = False,

@@ -138,6 +138,7 @@ class Sm2Model:
         self, x0: _F, steps: Steps, path: Path, inputs: Sm2Inputs,
         callback: Callable[[float, float], object] | None = None, *,
         length_rate: Schedule | None = None, theta_w: Schedule | None = None,
+        length_start: float | None = None, n_active: int | None = None,
     ) -> Trajectory:
         """Forward simulation with the suspension point on ``path``; ``callback(t_done,
         t_total)`` between chunks. Outputs (n_s x 6): the force on the suspension point
@@ -219,6 +220,7 @@ class CoupledModel:
     def simulate(
         self, x0: _F, steps: Steps, inputs: CoupledInputs, *,
         length_rate: Schedule | None = None, theta_w: Schedule | None = None,
+        length_start: float | None = None, n_active: int | None = None,
     ) -> Trajectory:
         """Integrate with the gusts of ``inputs``, one per step. Outputs (n_s x 8): the
         cable force on the helicopter NED [N], the suspension point NED [m], main- and

@@ -134,18 +134,32 @@ impl Schedule {
 
 /// The winch of a run: the configured cable at t0, paid out at `rate` (None: no winch)
 /// until the run's end, checked against the configuration's `[winch]` limits.
+/// With `resume` = (length [m], active elements) the winch starts from there instead.
 fn winch_cable(
     base: helitow_core::CableParams,
     limits: &WinchLimits,
     rate: Option<&Schedule>,
     steps: &sim::Steps,
+    resume: Option<(f64, usize)>,
 ) -> PyResult<WinchCable> {
-    match rate {
-        None => Ok(WinchCable::fixed(base)),
-        Some(r) => {
-            let t_end = steps.t0 + steps.n_steps as f64 * steps.dt;
-            WinchCable::new(base, limits, r.0.clone(), steps.t0, t_end).map_err(err)
+    let t_end = steps.t0 + steps.n_steps as f64 * steps.dt;
+    match (rate, resume) {
+        (None, None) => Ok(WinchCable::fixed(base)),
+        (Some(r), None) => WinchCable::new(base, limits, r.0.clone(), steps.t0, t_end).map_err(err),
+        (r, Some((l, n))) => {
+            let r = r.map_or(winch::Schedule::constant(0.0), |s| s.0.clone());
+            WinchCable::resumed(base, limits, r, steps.t0, t_end, l, n).map_err(err)
         }
+    }
+}
+
+/// The (length, active elements) of `length_start` and `n_active`, given together or not
+/// at all.
+fn resume_of(length_start: Option<f64>, n_active: Option<usize>) -> PyResult<Option<(f64, usize)>> {
+    match (length_start, n_active) {
+        (None, None) => Ok(None),
+        (Some(l), Some(n)) => Ok(Some((l, n))),
+        _ => Err(err("length_start and n_active must be given together")),
     }
 }
 
@@ -346,7 +360,11 @@ impl Sm2Model {
     /// configured cable: the extra nodes are parked at the suspension point; without a
     /// winch N_max = N) and 4 more outputs follow: the unstretched cable length [m], the
     /// active elements, θ_w [rad], L̇ [m/s].
-    #[pyo3(signature = (x0, steps, path, inputs, callback=None, *, length_rate=None, theta_w=None))]
+    ///
+    /// With `length_start` [m] and `n_active` (a previous winch run's last length and active
+    /// elements, its outputs) the winch resumes from there instead of the configured cable.
+    #[pyo3(signature = (x0, steps, path, inputs, callback=None, *, length_rate=None, theta_w=None,
+                        length_start=None, n_active=None))]
     #[allow(clippy::too_many_arguments)]
     fn simulate(
         &self,
@@ -358,14 +376,18 @@ impl Sm2Model {
         callback: Option<&Bound<'_, PyAny>>,
         length_rate: Option<PyRef<'_, Schedule>>,
         theta_w: Option<PyRef<'_, Schedule>>,
+        length_start: Option<f64>,
+        n_active: Option<usize>,
     ) -> PyResult<Trajectory> {
+        let resume = resume_of(length_start, n_active)?;
         let (params, path, fluid) = (self.params.clone(), path.0.clone(), inputs.fluid);
-        if length_rate.is_none() && theta_w.is_none() {
+        if length_rate.is_none() && theta_w.is_none() && resume.is_none() {
             let theta_w = inputs.theta_w;
             let sys = Sm2System { params, path, fluid, theta_w, last: Default::default() };
             return run(py, sys, x0.as_slice()?, &steps, CHUNK_TOW, callback);
         }
-        let winch = winch_cable(params.cable, &self.winch, length_rate.as_deref(), &steps.0)?;
+        let winch =
+            winch_cable(params.cable, &self.winch, length_rate.as_deref(), &steps.0, resume)?;
         let theta_w = theta_w.map_or(winch::Schedule::constant(inputs.theta_w), |s| s.0.clone());
         let (r0, v0) = path.eval(steps.0.t0);
         let x = winch_state(&winch, &x0, 0, r0, v0)?;
@@ -576,7 +598,10 @@ impl CoupledModel {
     /// main- and tail-rotor power [W]. With `length_rate` or `theta_w` (schedules, as in
     /// `Sm2Model.simulate`), the state has 25 + 6(N_max − 1) + 12 entries and the 4 winch
     /// outputs follow.
-    #[pyo3(signature = (x0, steps, inputs, *, length_rate=None, theta_w=None))]
+    /// `length_start` and `n_active`: resume a winch run (as in `Sm2Model.simulate`).
+    #[pyo3(signature = (x0, steps, inputs, *, length_rate=None, theta_w=None, length_start=None,
+                        n_active=None))]
+    #[allow(clippy::too_many_arguments)]
     fn simulate(
         &self,
         x0: In1,
@@ -584,18 +609,21 @@ impl CoupledModel {
         inputs: PyRef<CoupledInputs>,
         length_rate: Option<PyRef<'_, Schedule>>,
         theta_w: Option<PyRef<'_, Schedule>>,
+        length_start: Option<f64>,
+        n_active: Option<usize>,
     ) -> Traj {
+        let resume = resume_of(length_start, n_active)?;
         let g = inputs.gusts.len();
         if g != 1 && g != steps.0.n_steps {
             return Err(err("gusts must be (1, 3) or (n_steps, 3)"));
         }
         let (params, input, gusts) = (&self.params, inputs.input, inputs.gusts.clone());
-        if length_rate.is_none() && theta_w.is_none() {
+        if length_rate.is_none() && theta_w.is_none() && resume.is_none() {
             let sys = sim::Coupled { params, input, gusts };
             return run(steps.py(), sys, x0.as_slice()?, &steps, CHUNK_HELI, None);
         }
         let cable = params.sm2.cable;
-        let winch = winch_cable(cable, &self.winch, length_rate.as_deref(), &steps.0)?;
+        let winch = winch_cable(cable, &self.winch, length_rate.as_deref(), &steps.0, resume)?;
         let theta_w = theta_w.map_or(winch::Schedule::constant(input.theta_w), |s| s.0.clone());
         let xh = x0.as_slice()?;
         if xh.len() < HELI_N_STATES {

@@ -21,7 +21,9 @@ impl WinchCable {
         let l0 = base.l0();
         let n_max = Self::n_max_for(&base, limits.max_length);
         if !(2..=n_max).contains(&n_active) {
-            return Err(format!("n_active = {n_active}: must be in 2 ..= {n_max} (N_max)"));
+            return Err(format!(
+                "n_active = {n_active}: must be in 2 ..= {n_max} (N_max)"
+            ));
         }
         let top = length - (n_active as f64 - 1.0) * l0;
         if !(top > 0.5 * MERGE_BELOW * l0 && top <= (SPLIT_ABOVE + 1.0) * l0) {
@@ -71,9 +73,7 @@ mod tests {
             assert!((r.length(t) - full.length(t)).abs() < 1e-12);
             assert!((r.top_rest_length(t) - full.top_rest_length(t)).abs() < 1e-12);
         }
-        assert!(WinchCable::resumed(b, &lim, Schedule::constant(0.0), 0.0, 1.0, 240.0, 1)
-            .is_err());
-        assert!(WinchCable::resumed(b, &lim, Schedule::constant(0.0), 0.0, 1.0, 500.0, 6)
-            .is_err());
+        assert!(WinchCable::resumed(b, &lim, Schedule::constant(0.0), 0.0, 1.0, 240.0, 1).is_err());
+        assert!(WinchCable::resumed(b, &lim, Schedule::constant(0.0), 0.0, 1.0, 500.0, 6).is_err());
     }
 }
