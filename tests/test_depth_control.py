@@ -8,10 +8,14 @@ import math
 import os
 
 import helitow
+import helitow.is1_depth
 import numpy as np
 import pytest
+from helitow import verdict
 from helitow.errors import ConfigError
 from helitow.is1_depth import WING_SCALE, DepthActuator
+from helitow.maneuvers import Maneuver, Segment
+from helitow.results import InverseResult
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 
@@ -88,7 +92,7 @@ def test_wing_tracks_a_depth_change(tmp_path):
     within 1 m horizontally and in depth; the incidence moves (it is the actuator), within
     its range and rate."""
     ex = _example()
-    res = ex.run("wing", str(tmp_path), quick=True, duration=50.0)
+    res = ex.run("wing", str(tmp_path), quick=True, duration=40.0)
     s = _check_tracked(res, "wing", tmp_path)
     cfg = helitow.load_config()
     th = res.wing_incidence
@@ -106,7 +110,7 @@ def test_wing_cannot_reach_30_m_more(tmp_path):
     """38 m deeper over 30 s at 10 m/s is beyond the wing: it sits at its stop, the depth
     error grows past tracking_depth and the verdict is infeasible, naming the wing."""
     ex = _example()
-    res = ex.run("wing", str(tmp_path), quick=True, infeasible=True, duration=40.0)
+    res = ex.run("wing", str(tmp_path), quick=True, infeasible=True, duration=36.0)
     s = res.summary()
     assert s["verdict"] == "infeasible", s["reasons"]
     names = [v["limit"] for v in s["violations"]]
@@ -123,10 +127,124 @@ def test_altitude_tracks_a_depth_change(tmp_path):
     """The helicopter descends to take the sonar 4 m deeper over 30 s at 10 m/s, within
     1 m; the wing and cable stay as trimmed; the climb rate stays inside its limit."""
     ex = _example()
-    res = ex.run("altitude", str(tmp_path), quick=True, duration=45.0)
+    res = ex.run("altitude", str(tmp_path), quick=True, duration=40.0)
     _check_tracked(res, "altitude", tmp_path)
     assert np.all(res.wing_incidence == res.wing_incidence[0])
     h = -res.hook[2]
     assert h[0] - h.min() > 1.0  # the helicopter came down
     cfg = helitow.load_config()
     assert np.abs(np.gradient(h, res.t)).max() <= cfg.limits.climb_rate_max
+
+
+def _winch_checks(res, cfg):
+    """The winch inside its limits (the flown length, its rate and acceleration from the
+    recorded length), and the cable's state sized for N_max with the parked nodes at the
+    hook."""
+    w = cfg.winch
+    length = res.cable_length
+    assert np.all(length >= w.min_length - 1e-9) and np.all(length <= w.max_length + 1e-9)
+    rate = np.diff(length) / np.diff(res.t)
+    assert np.all(np.abs(rate) <= w.max_rate * (1 + 1e-6))
+    # the rate is linear over each δt: its change per step is bounded by the acceleration
+    assert np.all(np.abs(np.diff(rate)) <= w.max_acceleration * cfg.inverse.dt * 2 + 1e-9)
+    lay = res.layout
+    assert lay.n_elements == helitow.is1_depth.winch_elements(cfg)
+    return rate
+
+
+def test_winch_tracks_a_depth_change(tmp_path):
+    """At 5 m/s the winch pays out to take the sonar 4 m deeper over 60 s (cut short at
+    30 s): the sonar within 1 m horizontally and in depth, the winch inside its limits,
+    the length paid out (the means does the work) and the state has the winch's nodes."""
+    ex = _example()
+    res = ex.run("winch", str(tmp_path), quick=True, duration=30.0)
+    _check_tracked(res, "winch", tmp_path)
+    cfg = helitow.load_config()
+    rate = _winch_checks(res, cfg)
+    assert res.cable_length[-1] - res.cable_length[0] > 5.0 and rate.max() > 0.1
+    assert np.all(res.wing_incidence == res.wing_incidence[0])
+
+
+def test_winch_at_its_maximum_length_is_infeasible(tmp_path):
+    """With a drum of 250 m the winch cannot take the sonar 34 m deeper: it stops at its
+    maximum length, the depth error grows past tracking_depth, and the verdict names the
+    winch's length."""
+    ex = _example()
+    cfg = helitow.load_config().replace(inverse={"depth_control": "winch"},
+                                        winch={"max_length": 250.0})
+    res = helitow.inverse_simulate(cfg, ex.maneuver("winch", True, extra=30.0), duration=40.0)
+    s = res.summary()
+    assert s["verdict"] == "infeasible", s["reasons"]
+    names = [v["limit"] for v in s["violations"]]
+    assert "winch_length" in names, s["reasons"]
+    v = s["violations"][names.index("winch_length")]
+    assert v["bound"] == 250.0 and "stop" in v["reason"] and "winch" in v["reason"]
+    _winch_checks(res, cfg)
+    assert res.cable_length.max() == pytest.approx(250.0, abs=0.05)
+
+
+SHORT = Maneuver(speed=10.0, segments=(Segment.straight(6.0),))
+
+
+@pytest.fixture(scope="module")
+def level_run():
+    res = helitow.inverse_simulate(helitow.load_config(), SHORT)
+    assert res.success
+    return res
+
+
+def _with(res, **arrays):
+    """A copy of the result with some arrays replaced (one row each)."""
+    out = dict(res.arrays)
+    out.update({k: np.asarray(v, float)[None, :] for k, v in arrays.items()})
+    return InverseResult(res.t, out, res.labels, success=res.success, message=res.message,
+                         metadata=res.metadata)
+
+
+@pytest.mark.parametrize("name", sorted({n for v in verdict.DEPTH_LIMITS.values() for n in v}))
+def test_each_depth_limit_triggers_on_a_case_built_to_exceed_it(level_run, name):
+    """Each actuator limit of each means: a history built beyond it is a violation named
+    so (a stop limit only where the depth error also exceeds tracking_depth), within it
+    none; the other means' limits are not checked."""
+    mode = next(m for m, v in verdict.DEPTH_LIMITS.items() if name in v)
+    cfg = helitow.load_config().replace(inverse={"depth_control": mode})
+    res, t = level_run, level_run.t
+    ramp = t / t[-1]
+    lim, w = cfg.limits, cfg.winch
+    dz_big = np.where(t > 0.5 * t[-1], 3.0 * lim.tracking_depth, 0.0)
+    wing = lim.wing_incidence[1] * ramp  # reaches its stop at the end
+    length = w.min_length + (w.max_length - w.min_length) * ramp ** 2
+    hook = res.hook.copy()
+    sonar = res.sonar.copy()
+    cases = {
+        "wing_incidence": dict(wing_incidence=wing),
+        "wing_rate": dict(wing_incidence=lim.wing_rate_max * 2.0 * t),
+        "winch_length": dict(cable_length=length),
+        "winch_rate": dict(cable_length=240.0 + 2.0 * w.max_rate * t),
+        "winch_acceleration": dict(cable_length=240.0 + w.max_acceleration * 2.0 * t ** 2),
+        "climb_rate": {}, "hook_height_max": {}, "hook_height_stop": {},
+    }
+    if name == "climb_rate":
+        hook[2] = hook[2] - 2.0 * lim.climb_rate_max * t
+    if name in ("hook_height_max", "hook_height_stop"):
+        hook[2] = -(50.0 + (lim.hook_height_max - 50.0) * ramp ** 2
+                    + (5.0 if name == "hook_height_max" else 0.0) * ramp)
+    out = dict(res.arrays, hook=hook, sonar=sonar)
+    built = InverseResult(t, out, res.labels, success=True, message=res.message,
+                          metadata=res.metadata)
+    built = _with(built, **cases[name]) if cases[name] else built
+    names = [v["limit"] for v in verdict.assess(built, cfg, built.layout)["violations"]]
+    if name in verdict.STOP_LIMITS:
+        assert name not in names  # at the stop, but the depth is tracked
+        sonar[2] = res.sonar_des[2] + dz_big
+        deep = InverseResult(t, dict(built.arrays, sonar=sonar), res.labels, success=True,
+                             message=res.message, metadata=res.metadata)
+        found = verdict.assess(deep, cfg, deep.layout)["violations"]
+        v = next(v for v in found if v["limit"] == name)
+        assert v["t_s"] > 0.5 * t[-1] and "stop" in v["reason"]
+    else:
+        assert name in names
+    # none of these limits is checked for another means
+    other = cfg.replace(inverse={"depth_control": "none"})
+    assert name not in [v["limit"] for v in verdict.assess(built, other, built.layout)[
+        "violations"]]

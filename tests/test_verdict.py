@@ -76,7 +76,11 @@ def _tightened(cfg, name, q):
     raise AssertionError(f"no case for {name}")
 
 
-@pytest.mark.parametrize("name", list(verdict.LIMIT_NAMES))
+#: the depth actuators' limits need their means chosen: tests/test_depth_control.py
+_DEPTH = {n for names in verdict.DEPTH_LIMITS.values() for n in names}
+
+
+@pytest.mark.parametrize("name", [n for n in verdict.LIMIT_NAMES if n not in _DEPTH])
 def test_each_limit_triggers_on_a_case_built_to_exceed_it(cfg, run, name):
     base = verdict.assess(run, cfg, _layout(cfg))
     assert base["violations"] == [], base["violations"]

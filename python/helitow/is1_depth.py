@@ -84,7 +84,7 @@ class DepthActuator:
         if mode == "altitude":
             return cls(mode, -lim.hook_height_max, -lim.hook_height_min, lim.climb_rate_max)
         if mode == "winch":
-            w = _winch_limits(config)
+            w = config.winch
             # a hair inside the core's own checks of the schedule (rounding of the knots)
             return cls(mode, w.min_length + 0.01, w.max_length - 0.01, w.max_rate * (1 - 1e-6),
                        w.max_acceleration * (1 - 1e-6))
@@ -177,14 +177,6 @@ def embed_winch(x: np.ndarray, n_from: int, n_to: int, r0, v0, front: int = 0) -
     parked = np.tile(np.concatenate([np.asarray(v0, float), np.asarray(r0, float)]),
                      n_to - n_from)
     return np.concatenate([x[:front], parked, x[front:]]) if k else np.array(x, copy=True)
-
-
-def _winch_limits(config: Config):
-    w = getattr(config, "winch", None)
-    if w is None:
-        raise ConfigError("inverse.depth_control = 'winch' needs the [winch] section (the "
-                          "winch's limits) and the core's variable-length cable")
-    return w
 
 
 class _Problem:

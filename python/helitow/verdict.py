@@ -189,7 +189,7 @@ def _depth_bounds(config: Config) -> list[Bound]:
         return [Bound("wing_incidence", d(lim.wing_incidence[0]), d(lim.wing_incidence[1])),
                 Bound("wing_rate", None, d(lim.wing_rate_max) * (1 + _STOP_SLACK))]
     if mode == "winch":
-        w = config.winch  # type: ignore[attr-defined]
+        w = config.winch
         return [Bound("winch_length", w.min_length, w.max_length),
                 Bound("winch_rate", None, w.max_rate * (1 + _STOP_SLACK)),
                 Bound("winch_acceleration", None, w.max_acceleration * (1 + _STOP_SLACK))]
