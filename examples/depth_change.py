@@ -16,8 +16,9 @@ actuator's extremes and the verdict; writes result.npz, timeseries.csv (with
 has the depth-control panel with its limits). Exits 1 if a feasible case leaves 1 m or
 an infeasible one is not reported so.
 
-Run: python examples/depth_change.py --means wing [--out DIR] [--quick] [--infeasible]
-(--quick: the depth change and a 30 deg turn, for the tests)
+Run: python examples/depth_change.py --means wing [--out DIR] [--full] [--infeasible]
+(quick by default: the depth change and a 30 deg turn, 2-3 min for the wing; --full: the
+90 deg turn and the exit straight, about 5 min)
 """
 
 import argparse
@@ -91,12 +92,12 @@ def main(argv=None) -> int:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--means", choices=sorted(CASES), default="wing")
     p.add_argument("--out", default=None)
-    p.add_argument("--quick", action="store_true", help="a 30 deg turn (for the tests)")
+    p.add_argument("--full", action="store_true", help="the whole 90 deg turn")
     p.add_argument("--infeasible", action="store_true", help="30 m more than the means reaches")
     p.add_argument("--duration", type=float, default=None, help="cut the run short [s]")
     a = p.parse_args(argv)
     out = a.out or f"out/examples/depth_{a.means}{'_infeasible' if a.infeasible else ''}"
-    res = run(a.means, out, a.quick, a.infeasible, a.duration)
+    res = run(a.means, out, not a.full, a.infeasible, a.duration)
     s = report(res)
     print(f"wrote {out}")
     if a.infeasible:
