@@ -184,6 +184,8 @@ def test_winch_at_its_maximum_length_is_infeasible(tmp_path):
 
 
 SHORT = Maneuver(speed=10.0, segments=(Segment.straight(6.0),))
+#: the stop limits that are ranges (the others are rates, built beyond their limit)
+_RANGE_STOPS = ("wing_incidence", "winch_length", "hook_height_stop")
 
 
 @pytest.fixture(scope="module")
@@ -234,7 +236,7 @@ def test_each_depth_limit_triggers_on_a_case_built_to_exceed_it(level_run, name)
                           metadata=res.metadata)
     built = _with(built, **cases[name]) if cases[name] else built
     names = [v["limit"] for v in verdict.assess(built, cfg, built.layout)["violations"]]
-    if name in verdict.STOP_LIMITS:
+    if name in _RANGE_STOPS:
         assert name not in names  # at the stop, but the depth is tracked
         sonar[2] = res.sonar_des[2] + dz_big
         deep = InverseResult(t, dict(built.arrays, sonar=sonar), res.labels, success=True,
@@ -248,3 +250,33 @@ def test_each_depth_limit_triggers_on_a_case_built_to_exceed_it(level_run, name)
     other = cfg.replace(inverse={"depth_control": "none"})
     assert name not in [v["limit"] for v in verdict.assess(built, other, built.layout)[
         "violations"]]
+
+
+@pytest.mark.parametrize("name", ["wing_rate", "winch_rate", "climb_rate"])
+def test_an_actuator_at_its_rate_limit_counts_only_with_the_depth_error(level_run, name):
+    """A rate held exactly at its limit is allowed while the depth is tracked, and names
+    the limit (at it, with the reason) once the depth error exceeds tracking_depth."""
+    mode = {"wing_rate": "wing", "winch_rate": "winch", "climb_rate": "altitude"}[name]
+    cfg = helitow.load_config().replace(inverse={"depth_control": mode})
+    res, t, lim = level_run, level_run.t, cfg.limits
+    arrays = dict(res.arrays)
+    if name == "wing_rate":
+        arrays["wing_incidence"] = (lim.wing_rate_max * t)[None, :]
+    elif name == "winch_rate":
+        arrays["cable_length"] = (240.0 + cfg.winch.max_rate * t)[None, :]
+    else:
+        hook = res.hook.copy()
+        hook[2] = -50.0 + lim.climb_rate_max * t
+        arrays["hook"] = hook
+
+    def violations(dz):
+        sonar = res.sonar.copy()
+        sonar[2] = res.sonar_des[2] + dz
+        built = InverseResult(t, dict(arrays, sonar=sonar), res.labels, success=True,
+                              message=res.message, metadata=res.metadata)
+        return verdict.assess(built, cfg, built.layout)["violations"]
+
+    assert name not in [v["limit"] for v in violations(0.0)]
+    found = violations(np.where(t > 3.0, 3.0 * lim.tracking_depth, 0.0))
+    v = next(v for v in found if v["limit"] == name)
+    assert v["t_s"] > 3.0 and "at its limit" in v["reason"]

@@ -68,21 +68,25 @@ LIMIT_NAMES = {
     # the depth actuators of [inverse] depth_control (only with that means chosen)
     "wing_incidence": "sonar wing incidence, at its stop with the depth error above "
                       "tracking_depth [deg]",
-    "wing_rate": "rate of the sonar wing incidence [deg/s]",
+    "wing_rate": "rate of the sonar wing incidence, beyond its limit or at it with the depth "
+                 "error above tracking_depth [deg/s]",
     "winch_length": "cable length, at the winch's stop with the depth error above "
                     "tracking_depth [m]",
-    "winch_rate": "winch pay-out rate |dL/dt| [m/s]",
+    "winch_rate": "winch pay-out rate |dL/dt|, beyond its limit or at it with the depth error "
+                  "above tracking_depth [m/s]",
     "winch_acceleration": "winch line acceleration |d2L/dt2| [m/s^2]",
-    "climb_rate": "helicopter climb rate of the hook |dh/dt| [m/s]",
+    "climb_rate": "helicopter climb rate of the hook |dh/dt|, beyond its limit or at it with "
+                  "the depth error above tracking_depth [m/s]",
     "hook_height_max": "hook height above the sea, against its maximum [m]",
     "hook_height_stop": "hook height, at its limit with the depth error above "
                         "tracking_depth [m]",
 }
 
-#: limits of an actuator at its stop: violated only where the depth error also exceeds
-#: ``limits.tracking_depth`` (the depth the means cannot reach), judged with this slack of
-#: the range's width
-STOP_LIMITS = ("wing_incidence", "winch_length", "hook_height_stop")
+#: limits of an actuator that may sit at them (its range, or its rate): violated beyond
+#: the bound, or at it where the depth error also exceeds ``limits.tracking_depth`` (the
+#: depth the means cannot reach), judged with this slack of the bound's size
+STOP_LIMITS = ("wing_incidence", "wing_rate", "winch_length", "winch_rate", "climb_rate",
+               "hook_height_stop")
 _STOP_SLACK = 1e-3
 
 #: the actuator limits of each depth-control means
@@ -187,11 +191,11 @@ def _depth_bounds(config: Config) -> list[Bound]:
     mode = config.inverse.depth_control
     if mode == "wing":
         return [Bound("wing_incidence", d(lim.wing_incidence[0]), d(lim.wing_incidence[1])),
-                Bound("wing_rate", None, d(lim.wing_rate_max) * (1 + _STOP_SLACK))]
+                Bound("wing_rate", None, d(lim.wing_rate_max))]
     if mode == "winch":
         w = config.winch
         return [Bound("winch_length", w.min_length, w.max_length),
-                Bound("winch_rate", None, w.max_rate * (1 + _STOP_SLACK)),
+                Bound("winch_rate", None, w.max_rate),
                 Bound("winch_acceleration", None, w.max_acceleration * (1 + _STOP_SLACK))]
     if mode == "altitude":
         return [Bound("climb_rate", None, lim.climb_rate_max),
@@ -227,12 +231,40 @@ def _depth_quantities(res: Any, config: Config) -> dict[str, np.ndarray]:
 
 
 def _stop_excess(b: Bound, v: np.ndarray, dz: np.ndarray, tol: float) -> np.ndarray:
-    """A stop limit's excess: > 0 where the actuator is at its stop (within the slack) and
-    the depth error is above ``tol``; the value's distance to the stop elsewhere (<= 0)."""
+    """A stop limit's excess: > 0 beyond the bound by more than the slack, or at it (within
+    the slack) where the depth error is above ``tol``; <= 0 elsewhere (the distance to the
+    bound, at most minus the slack)."""
     slack = _STOP_SLACK * b.scale()
-    e = b.excess(v) + slack
-    at = (e >= 0) & (dz > tol)
-    return np.where(at, np.maximum(e, slack) + (dz - tol), np.minimum(e - slack, 0.0))
+    e = b.excess(v)
+    at = (e + slack >= 0) & (dz > tol)
+    return np.where(e > slack, e - slack,
+                    np.where(at, slack + (dz - tol), np.minimum(e, -slack)))
+
+
+def _depth_note(violations: list[dict[str, Any]], margins: dict[str, dict[str, float]],
+                config: Config) -> None:
+    """With depth control, the depth-tracking violation says which of the means' limits
+    came closest (the one a planner would relax)."""
+    means = config.inverse.depth_control
+    near = [n for n in DEPTH_LIMITS.get(means, ()) if n in margins]
+    v = next((v for v in violations if v["limit"] == "tracking_depth"), None)
+    if v is None or not near:
+        return
+    n = min(near, key=lambda k: margins[k]["relative"])
+    v["reason"] = (f"sonar depth error {v['value']:.3g} m beyond {v['bound']:.3g} m with "
+                   f"{means} control; its closest limit: {n} "
+                   f"(within {100 * max(margins[n]['relative'], 0.0):.1f} % of it)")
+
+
+def _stop_reason(b: Bound, v: float, dz: float, tol: float, means: str) -> dict[str, Any]:
+    """The bound an actuator sat at and the reason it counts (a violation at the bound)."""
+    ends = [x for x in (b.lower, b.upper) if x is not None]
+    bound = min(ends, key=lambda x: abs(v - x))
+    what = "limit" if b.lower is None else "stop"
+    return {"bound": bound,
+            "reason": f"{LIMIT_NAMES[b.limit].split(',')[0]} at its {what} {bound:.4g} with "
+                      f"the depth error {dz:.2f} m above {tol:g} m: the depth is beyond what "
+                      f"{means} control reaches"}
 
 
 def _load_factor(t: np.ndarray, x: np.ndarray, lay: StateLayout, g: float) -> np.ndarray:
@@ -299,16 +331,12 @@ def assess(res: Any, config: Config, layout: StateLayout) -> dict[str, Any]:
             bound = b.upper if (b.upper is not None and v[i] > b.upper) else b.lower
             viol = {"limit": b.limit, "t_s": float(res.t[i]), "value": float(v[i]),
                     "bound": bound, "worst": float(v[k])}
-            if b.limit in STOP_LIMITS:
-                bound = b.upper if abs(v[i] - (b.upper or 0.0)) < abs(v[i] - (b.lower or 0.0)) \
-                    else b.lower
-                viol["bound"] = bound
-                viol["reason"] = (f"{LIMIT_NAMES[b.limit].split(',')[0]} at its stop "
-                                  f"{bound:.4g} with the depth error {dz[i]:.2f} m above "
-                                  f"{tol:g} m: the depth is beyond what "
-                                  f"{config.inverse.depth_control} control reaches")
+            if b.limit in STOP_LIMITS and b.excess(v[i : i + 1])[0] <= _STOP_SLACK * b.scale():
+                viol.update(_stop_reason(b, float(v[i]), float(dz[i]), tol,
+                                         config.inverse.depth_control))
             violations.append(viol)
     violations.sort(key=lambda w: w["t_s"])
+    _depth_note(violations, margins, config)
     if violations:
         limiting = violations[0]["limit"]
     else:
