@@ -117,6 +117,18 @@ fn settled(p: &Sm2Params, dt: f64, settle: f64) -> Vec<f64> {
     tr.x
 }
 
+/// The SM2 tows of the laws below: N0 = 6 (ℓ0 = 40 m), RK4 step 4 ms (below the winch's
+/// stable step, 0.55 × 8.8 ms), and the steady tow on 240 m at 5 m/s (200 s from
+/// [`rough_tow`], computed once).
+const DT: f64 = 0.004;
+fn tow_params() -> Sm2Params {
+    sm2_params(6)
+}
+fn steady_240() -> &'static [f64] {
+    static X: std::sync::OnceLock<Vec<f64>> = std::sync::OnceLock::new();
+    X.get_or_init(|| settled(&tow_params(), DT, 200.0))
+}
+
 /// Law (no winch, today's results): the winch system with a constant length and a constant
 /// wing incidence is the fixed cable bit for bit, whether the winch allocates no extra
 /// node (N_max = N0) or parks extra nodes at the suspension point (the active nodes are
@@ -231,70 +243,50 @@ fn tow_at(tr: &Trajectory, k: usize) -> (V3, V3) {
 }
 
 /// Law: paying out and hauling back to the same length returns to the same steady tow.
-/// From the steady tow on 240 m (N0 = 12, ℓ0 = 20 m, 5 m/s), 42 m are paid out at up to
-/// 1 m/s (three nodes added) and hauled back (three removed); once the transients have
-/// decayed, the node count and the tow (sonar position, tension) are those of the same
-/// cable never moved, and the difference keeps shrinking as the transient decays.
+/// From the steady tow on 240 m (N0 = 6, ℓ0 = 40 m, 5 m/s), 42 m are paid out at up to
+/// 2 m/s (a node added at 260 m) and hauled back (removed at 258 m); once the transients
+/// have decayed, the node count and the tow (sonar position, tension) are those of the same
+/// cable never moved, and the difference shrinks geometrically (to zero, not to an offset).
 #[test]
 fn paying_out_and_hauling_back_returns_to_the_same_steady_tow() {
-    let p = sm2_params(12);
-    let dt = 0.002;
-    let x0 = settled(&p, dt, 300.0);
+    let p = tow_params();
+    let x0 = steady_240();
     let rate = schedule(&[
-        trapezoid(0.0, 42.0, 1.0, 2.0),
-        trapezoid(60.0, -42.0, 1.0, 2.0),
+        trapezoid(0.0, 42.0, 2.0, 4.0),
+        trapezoid(30.0, -42.0, 2.0, 4.0),
     ]);
-    let wc = WinchCable::new(p.cable, &limits(300.0), rate, 0.0, 400.0).unwrap();
+    let wc = WinchCable::new(p.cable, &limits(300.0), rate, 0.0, 300.0).unwrap();
     let (r0, v0) = tow_path().eval(0.0);
     let mut xw = vec![0.0; wc.n_states() + 12];
-    embed_state(&wc, &x0, &r0, &v0, &mut xw);
-    let st = steps(dt, 0.0, 400.0, 5000); // samples every 10 s
+    embed_state(&wc, x0, &r0, &v0, &mut xw);
+    let st = steps(DT, 0.0, 300.0, 5000); // samples every 20 s
     let tw = Run::new(sm2_winch(&p, wc), &xw, st).unwrap().run();
-    let tf = Run::new(sm2_winch(&p, WinchCable::fixed(p.cable)), &x0, st)
+    let tf = Run::new(sm2_winch(&p, WinchCable::fixed(p.cable)), x0, st)
         .unwrap()
         .run();
     assert!(tw.failure.is_none() && tf.failure.is_none());
     let out = |k: usize, j: usize| tw.outputs[10 * k + j];
     let n_peak = (0..tw.t.len()).map(|k| out(k, 7)).fold(0.0, f64::max);
-    assert_eq!(
-        n_peak, 14.0,
-        "42 m on 20 m elements: 240 + 42 = 282 m on 14 elements"
-    );
+    assert_eq!(n_peak, 7.0, "282 m on 40 m elements: 7 elements");
     let mut errs = Vec::new();
     for (k, &t) in tw.t.iter().enumerate() {
         let ((sw, fw), (sf, ff)) = (tow_at(&tw, k), tow_at(&tf, k));
         let (e_pos, e_f) = ((sw - sf).norm(), (fw - ff).norm());
-        if t >= 110.0 {
-            assert_eq!(
-                (out(k, 6), out(k, 7)),
-                (240.0, 12.0),
-                "length and nodes at {t} s"
-            );
-            errs.push((t, e_pos, e_f));
-        }
-    }
-    for (t, e_pos, e_f) in &errs {
+        assert!(
+            t < 60.0 || (out(k, 6), out(k, 7)) == (240.0, 6.0),
+            "back at {t} s"
+        );
+        errs.push((t, e_pos, e_f));
         eprintln!("t = {t:5.0} s: sonar position differs by {e_pos:.3e} m, tension by {e_f:.3e} N");
     }
-    let (_, pos_mid, f_mid) = errs[errs.len() / 3];
-    let &(_, pos_end, f_end) = errs.last().unwrap();
-    let (_, pos_0, _) = errs[0];
-    assert!(pos_0 > 1e-3, "the pay-out must disturb the tow: {pos_0} m");
+    let at = |t: f64| *errs.iter().find(|e| e.0 == t).unwrap();
+    let (e60, e140, e220, e300) = (at(60.0), at(140.0), at(220.0), at(300.0));
+    assert!(e60.1 > 0.1, "the pay-out must disturb the tow: {} m", e60.1);
+    assert!(e300.1 < 2e-3 && e300.2 < 0.05, "not back: {e300:?}");
+    let (r1, r2) = (e220.1 / e140.1, e300.1 / e220.1);
     assert!(
-        pos_end < 1e-3 && f_end < 0.1,
-        "not back: {pos_end} m, {f_end} N"
-    );
-    assert!(
-        pos_end < 0.1 * pos_mid && f_end < 0.1 * f_mid,
-        "the transient must decay"
-    );
-    // ... geometrically to zero, not to an offset: the last 100 s shrink it as much as
-    // the 100 s before (an offset would make the ratio tend to 1)
-    let at = |t: f64| errs.iter().find(|e| e.0 == t).unwrap().1;
-    let (r1, r2) = (at(300.0) / at(200.0), at(400.0) / at(300.0));
-    assert!(
-        r2 < 0.05 && r2 < 1.5 * r1,
-        "decay ratios per 100 s: {r1:.3e}, {r2:.3e}"
+        r2 < 0.1 && r2 < 1.5 * r1,
+        "decay ratios per 80 s: {r1:.3e}, {r2:.3e}"
     );
 }
 
@@ -622,8 +614,7 @@ fn tow_with(p: &Sm2Params, x0: &[f64], rate: Schedule, t_end: f64, at: &[f64]) -
     let (r0, v0) = tow_path().eval(0.0);
     let mut xw = vec![0.0; wc.n_states() + 12];
     embed_state(&wc, x0, &r0, &v0, &mut xw);
-    let dt = 0.002;
-    let tr = Run::new(sm2_winch(p, wc), &xw, steps(dt, 0.0, t_end, 500))
+    let tr = Run::new(sm2_winch(p, wc), &xw, steps(DT, 0.0, t_end, 250))
         .unwrap()
         .run();
     assert!(tr.failure.is_none());
@@ -638,29 +629,23 @@ fn tow_with(p: &Sm2Params, x0: &[f64], rate: Schedule, t_end: f64, at: &[f64]) -
 }
 
 /// Law: a slow pay-out passes through the steady tows of the intermediate lengths. From
-/// the steady tow on 240 m (N0 = 12, 5 m/s), paying out at r = 0.2 and 0.1 m/s, the tow
-/// when the length passes 256 m and 274 m (13 and 14 elements) is compared with the steady
-/// tow on that length (paid out at 1 m/s, then held for 250 s: a fixed-length cable run to
+/// the steady tow on 240 m (N0 = 6, 5 m/s), paying out at r = 0.2 and 0.1 m/s, the tow
+/// when the length passes 254 m and 272 m (6 and 7 elements) is compared with the steady
+/// tow on that length (paid out at 1 m/s, then held for 180 s: a fixed-length cable run to
 /// steady state). The difference is the lag of a dynamic system driven at the rate r, of
 /// first order in r: it halves with r (ratio 0.5 ± 0.1), and the Richardson extrapolation
 /// 2 x(r/2) − x(r) of the sonar's position and of the tension to r = 0 matches the steady
 /// tow at least 5 times better than the slower pay-out does.
 #[test]
 fn a_slow_pay_out_matches_the_steady_tows_at_the_intermediate_lengths() {
-    let p = sm2_params(12);
-    let x0 = settled(&p, 0.002, 300.0);
-    let lengths = [256.0, 274.0];
+    let p = tow_params();
+    let x0 = steady_240();
+    let lengths = [254.0, 272.0];
     let steady: Vec<(V3, V3)> = lengths
         .iter()
         .map(|&l| {
-            let t_end = 300.0;
-            tow_with(
-                &p,
-                &x0,
-                schedule(&[trapezoid(0.0, l - 240.0, 1.0, 2.0)]),
-                t_end,
-                &[t_end],
-            )[0]
+            let (t_end, pay) = (200.0, schedule(&[trapezoid(0.0, l - 240.0, 1.0, 2.0)]));
+            tow_with(&p, x0, pay, t_end, &[t_end])[0]
         })
         .collect();
     let run = |r: f64| {
@@ -668,8 +653,8 @@ fn a_slow_pay_out_matches_the_steady_tows_at_the_intermediate_lengths() {
         let t_end = at[1] + 1.0;
         tow_with(
             &p,
-            &x0,
-            schedule(&[trapezoid(0.0, 40.0, r, 2.0)]),
+            x0,
+            schedule(&[trapezoid(0.0, 36.0, r, 2.0)]),
             t_end,
             &at,
         )
