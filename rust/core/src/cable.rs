@@ -247,6 +247,41 @@ impl CableParams {
     }
 }
 
+/// Per-element constants of [`cable_rhs_lumped`]: (rest length, its rate, drag factor
+/// K = ½ρC_D d ℓ in water and in air, buoyancy volume the element gives its lower node).
+struct Elements {
+    regular: (f64, f64, f64, f64, f64),
+    top: (f64, f64, f64, f64, f64),
+}
+
+impl Elements {
+    fn new(p: &CableParams, env: &Env, lp: &Lumping) -> Self {
+        let k = |rho: f64, l: f64| 0.5 * rho * p.drag_coefficient * p.diameter * l;
+        let (l0, lt, vol) = (lp.l0, lp.top.rest_length, lp.node_volume);
+        Elements {
+            regular: (l0, 0.0, k(env.rho_water, l0), k(env.rho_air, l0), 0.5 * vol),
+            // node 1 gets V_1 with element 2's half
+            top: (
+                lt,
+                lp.top.rest_rate,
+                k(env.rho_water, lt),
+                k(env.rho_air, lt),
+                lp.top.node_volume - 0.5 * vol,
+            ),
+        }
+    }
+
+    /// The constants of element i (1 … N).
+    #[inline(always)]
+    fn get(&self, i: usize) -> (f64, f64, f64, f64, f64) {
+        if i == 1 {
+            self.top
+        } else {
+            self.regular
+        }
+    }
+}
+
 /// Cable right-hand side (seed eq. 1). `x`, `dx`: the 6(N−1) cable states. Returns the end
 /// loads. No allocation.
 pub fn cable_rhs(
@@ -272,15 +307,10 @@ pub fn cable_rhs_lumped(
     dx: &mut [f64],
 ) -> CableLoads {
     let n = p.n_elements;
-    let (l0, m, vol) = (lp.l0, lp.node_mass, lp.node_volume);
-    let top = &lp.top;
+    let (m, top) = (lp.node_mass, &lp.top);
     let ea = p.axial_stiffness;
     let cvd = p.damping;
-    let k_w = 0.5 * env.rho_water * p.drag_coefficient * p.diameter * l0;
-    let k_a = 0.5 * env.rho_air * p.drag_coefficient * p.diameter * l0;
-    // the same products with ℓ_t (the same rounding as k_w, k_a when ℓ_t = ℓ0)
-    let k_w1 = 0.5 * env.rho_water * p.drag_coefficient * p.diameter * top.rest_length;
-    let k_a1 = 0.5 * env.rho_air * p.drag_coefficient * p.diameter * top.rest_length;
+    let el = Elements::new(p, env, lp);
 
     // Accelerations are accumulated as forces in the ṙ slots, positions' rates are velocities.
     // Weight here; buoyancy is added per element below (half of each adjacent element's
@@ -289,13 +319,10 @@ pub fn cable_rhs_lumped(
         let b = 6 * (j - 1);
         dx[b] = 0.0;
         dx[b + 1] = 0.0;
-        dx[b + 2] = m * env.gravity;
+        dx[b + 2] = if j == 1 { top.node_mass } else { m } * env.gravity;
         dx[b + 3] = x[b];
         dx[b + 4] = x[b + 1];
         dx[b + 5] = x[b + 2];
-    }
-    if n > 1 {
-        dx[2] = top.node_mass * env.gravity;
     }
 
     let mut loads = CableLoads::default();
@@ -306,12 +333,7 @@ pub fn cable_rhs_lumped(
         let len = d.norm();
         let q = d / len;
         let dv = vb - va;
-        let (le, rate, kw, ka, hv) = if i == 1 {
-            let hv = top.node_volume - 0.5 * vol; // node 1 gets V_1 with element 2's half
-            (top.rest_length, top.rest_rate, k_w1, k_a1, hv)
-        } else {
-            (l0, 0.0, k_w, k_a, 0.5 * vol)
-        };
+        let (le, rate, kw, ka, hv) = el.get(i);
         let eps = (len - le) / le;
         let eps_dot = (dv.dot(&q) - len * rate / le) / le;
         let f_int = ea * eps.max(0.0) + cvd * eps_dot;

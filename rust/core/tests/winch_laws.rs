@@ -117,12 +117,12 @@ fn settled(p: &Sm2Params, dt: f64, settle: f64) -> Vec<f64> {
     tr.x
 }
 
-/// The SM2 tows of the laws below: N0 = 6 (ℓ0 = 40 m), RK4 step 4 ms (below the winch's
-/// stable step, 0.55 × 8.8 ms), and the steady tow on 240 m at 5 m/s (200 s from
-/// [`rough_tow`], computed once).
-const DT: f64 = 0.004;
+/// The SM2 tows of the laws below: N0 = 4 (ℓ0 = 60 m, few nodes: a debug `cargo test`
+/// stays short), RK4 step 1/160 s (below the winch's stable step, 0.55 × 13 ms), and the
+/// steady tow on 240 m at 5 m/s (200 s from [`rough_tow`], computed once).
+const DT: f64 = 1.0 / 160.0;
 fn tow_params() -> Sm2Params {
-    sm2_params(6)
+    sm2_params(4)
 }
 fn steady_240() -> &'static [f64] {
     static X: std::sync::OnceLock<Vec<f64>> = std::sync::OnceLock::new();
@@ -243,8 +243,8 @@ fn tow_at(tr: &Trajectory, k: usize) -> (V3, V3) {
 }
 
 /// Law: paying out and hauling back to the same length returns to the same steady tow.
-/// From the steady tow on 240 m (N0 = 6, ℓ0 = 40 m, 5 m/s), 42 m are paid out at up to
-/// 2 m/s (a node added at 260 m) and hauled back (removed at 258 m); once the transients
+/// From the steady tow on 240 m (N0 = 4, ℓ0 = 60 m, 5 m/s), 42 m are paid out at up to
+/// 2 m/s (a node added at 270 m) and hauled back (removed at 267 m); once the transients
 /// have decayed, the node count and the tow (sonar position, tension) are those of the same
 /// cable never moved, and the difference shrinks geometrically (to zero, not to an offset).
 #[test]
@@ -259,7 +259,7 @@ fn paying_out_and_hauling_back_returns_to_the_same_steady_tow() {
     let (r0, v0) = tow_path().eval(0.0);
     let mut xw = vec![0.0; wc.n_states() + 12];
     embed_state(&wc, x0, &r0, &v0, &mut xw);
-    let st = steps(DT, 0.0, 300.0, 5000); // samples every 20 s
+    let st = steps(DT, 0.0, 300.0, 3200); // samples every 20 s
     let tw = Run::new(sm2_winch(&p, wc), &xw, st).unwrap().run();
     let tf = Run::new(sm2_winch(&p, WinchCable::fixed(p.cable)), x0, st)
         .unwrap()
@@ -267,13 +267,13 @@ fn paying_out_and_hauling_back_returns_to_the_same_steady_tow() {
     assert!(tw.failure.is_none() && tf.failure.is_none());
     let out = |k: usize, j: usize| tw.outputs[10 * k + j];
     let n_peak = (0..tw.t.len()).map(|k| out(k, 7)).fold(0.0, f64::max);
-    assert_eq!(n_peak, 7.0, "282 m on 40 m elements: 7 elements");
+    assert_eq!(n_peak, 5.0, "282 m on 60 m elements: 5 elements");
     let mut errs = Vec::new();
     for (k, &t) in tw.t.iter().enumerate() {
         let ((sw, fw), (sf, ff)) = (tow_at(&tw, k), tow_at(&tf, k));
         let (e_pos, e_f) = ((sw - sf).norm(), (fw - ff).norm());
         assert!(
-            t < 60.0 || (out(k, 6), out(k, 7)) == (240.0, 6.0),
+            t < 60.0 || (out(k, 6), out(k, 7)) == (240.0, 4.0),
             "back at {t} s"
         );
         errs.push((t, e_pos, e_f));
@@ -614,7 +614,7 @@ fn tow_with(p: &Sm2Params, x0: &[f64], rate: Schedule, t_end: f64, at: &[f64]) -
     let (r0, v0) = tow_path().eval(0.0);
     let mut xw = vec![0.0; wc.n_states() + 12];
     embed_state(&wc, x0, &r0, &v0, &mut xw);
-    let tr = Run::new(sm2_winch(p, wc), &xw, steps(DT, 0.0, t_end, 250))
+    let tr = Run::new(sm2_winch(p, wc), &xw, steps(DT, 0.0, t_end, 160))
         .unwrap()
         .run();
     assert!(tr.failure.is_none());
@@ -629,18 +629,19 @@ fn tow_with(p: &Sm2Params, x0: &[f64], rate: Schedule, t_end: f64, at: &[f64]) -
 }
 
 /// Law: a slow pay-out passes through the steady tows of the intermediate lengths. From
-/// the steady tow on 240 m (N0 = 6, 5 m/s), paying out at r = 0.2 and 0.1 m/s, the tow
-/// when the length passes 254 m and 272 m (6 and 7 elements) is compared with the steady
+/// the steady tow on 240 m (N0 = 4, 5 m/s), paying out at r = 0.2 and 0.1 m/s, the tow
+/// when the length passes 256 m and 284 m (4 and 5 elements) is compared with the steady
 /// tow on that length (paid out at 1 m/s, then held for 180 s: a fixed-length cable run to
 /// steady state). The difference is the lag of a dynamic system driven at the rate r, of
 /// first order in r: it halves with r (ratio 0.5 ± 0.1), and the Richardson extrapolation
 /// 2 x(r/2) − x(r) of the sonar's position and of the tension to r = 0 matches the steady
-/// tow at least 5 times better than the slower pay-out does.
+/// tow at least 4 times better than the slower pay-out does (its residual is the relative
+/// second-order term of the lag, b r/a for a lag a r + b r²: measured 9 to 18 %).
 #[test]
 fn a_slow_pay_out_matches_the_steady_tows_at_the_intermediate_lengths() {
     let p = tow_params();
     let x0 = steady_240();
-    let lengths = [254.0, 272.0];
+    let lengths = [256.0, 284.0];
     let steady: Vec<(V3, V3)> = lengths
         .iter()
         .map(|&l| {
@@ -654,7 +655,7 @@ fn a_slow_pay_out_matches_the_steady_tows_at_the_intermediate_lengths() {
         tow_with(
             &p,
             x0,
-            schedule(&[trapezoid(0.0, 36.0, r, 2.0)]),
+            schedule(&[trapezoid(0.0, 48.0, r, 2.0)]),
             t_end,
             &at,
         )
@@ -684,7 +685,7 @@ fn a_slow_pay_out_matches_the_steady_tows_at_the_intermediate_lengths() {
             "the lag is not first order in the rate: {ratio}"
         );
         assert!(
-            ee.0 < 0.2 * eh.0 && ee.1 < 0.2 * eh.1,
+            ee.0 < 0.25 * eh.0 && ee.1 < 0.25 * eh.1,
             "extrapolation to r = 0 misses"
         );
     }
