@@ -216,6 +216,8 @@ class CoupledModel:
     @property
     def winch_elements(self) -> int:
         """Elements allocated with a winch, N_max (from ``winch.max_length``)."""
+    def winch_stable_step(self, speed: float) -> float:
+        """Stable RK4 step bound of the cable with a winch [s] at normal speed [m/s]."""
     def simulate(
         self, x0: _F, steps: Steps, inputs: CoupledInputs, *,
         length_rate: Schedule | None = None, theta_w: Schedule | None = None,

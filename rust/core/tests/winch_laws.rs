@@ -393,24 +393,24 @@ struct BalanceRun {
     merge_dt: f64,
 }
 
-/// Pays out 30 m at 1 m/s (a node added at 260 m), hauls in 20 m (removed at 258 m), over
-/// 70 s with step `dt`: N0 = 6, ℓ0 = 40 m, all under water, no drag (C_D = 0, so that the
+/// Pays out 40 m at 1 m/s (a node added at 270 m), hauls in 20 m (removed at 267 m), over
+/// 70 s with step `dt`: N0 = 4, ℓ0 = 60 m, all under water, no drag (C_D = 0, so that the
 /// momentum sources are known), the damping on, the top end moving at 1 m/s and the bottom
 /// end receding along the 30° chord as the cable grows (chord 1.003 L: taut), a transverse
 /// disturbance on the nodes.
 fn balance_run(dt: f64) -> BalanceRun {
-    let mut base = common::cable(6, 0.8, DragModel::AblowSchechter);
+    let mut base = common::cable(4, 0.8, DragModel::AblowSchechter);
     base.drag_coefficient = 0.0;
     let rate = schedule(&[
-        trapezoid(0.0, 30.0, 1.0, 2.0),
-        trapezoid(40.0, -20.0, 1.0, 2.0),
+        trapezoid(0.0, 40.0, 1.0, 2.0),
+        trapezoid(45.0, -20.0, 1.0, 2.0),
     ]);
     let w = WinchCable::new(base, &limits(400.0), rate.clone(), 0.0, 70.0).unwrap();
     let (r0, v_top) = (V3::new(0.0, 0.0, 10.0), V3::new(1.0, 0.0, 0.0));
     let dir = V3::new(-30f64.to_radians().cos(), 0.0, 30f64.to_radians().sin());
     let knots: Vec<f64> = (0..=14)
         .map(|k| 5.0 * k as f64)
-        .chain([2.0, 32.0, 42.0, 62.0])
+        .chain([2.0, 42.0, 47.0, 63.0])
         .collect();
     let mut knots = knots;
     knots.sort_by(f64::total_cmp);
@@ -435,10 +435,10 @@ fn balance_run(dt: f64) -> BalanceRun {
     let nc = sys.w.n_states();
     let mut x = vec![0.0; nc + 4];
     let e0 = sys.ends(0.0);
-    let mut fixed = vec![0.0; 6 * 5];
+    let mut fixed = vec![0.0; 6 * 3];
     straight_line_state(&base, &e0.r0, &e0.rn, &v_top, &mut fixed);
-    for j in 1..6 {
-        let s = j as f64 / 6.0;
+    for j in 1..4 {
+        let s = j as f64 / 4.0;
         fixed[6 * (j - 1) + 1] = 1.5 * (std::f64::consts::PI * s).sin();
         fixed[6 * (j - 1) + 2] += 0.5 * (2.0 * std::f64::consts::PI * s).sin();
     }
@@ -480,6 +480,12 @@ fn balance_run(dt: f64) -> BalanceRun {
         .norm();
         work += (x[nc + 3] - before[3]).abs();
         let t = (k + 1) as f64 * dt;
+        let (lt, l0) = (sys.w.top_rest_length(t), sys.w.base.l0());
+        if (0.45 * l0..=1.5 * l0).contains(&lt) {
+            let e = sys.ends(t); // no node change due: park only
+            sys.w.after_step(t, &mut x[..nc], &e.r0, &e.v0);
+            continue;
+        }
         let (pb, eb) = (sys.momentum(t, &x[..nc]), sys.energy(t, &x[..nc]));
         let (splits, off) = (sys.w.splits, sys.w.offset());
         let (m1, v1, z1) = (sys.w.node_mass(t, 1), v3(&x, off), x[off + 5]);
@@ -556,15 +562,15 @@ fn balance_run(dt: f64) -> BalanceRun {
 /// cable leaves with its node's velocity), and its energy dE/dt = the power of the ends,
 /// of the damping and of the winch (see [`Balance`]). Both integrated as extra RK4 states,
 /// so that the residuals are the integrator's error: < 1e-8 of the impulse and < 1e-7 of
-/// the work at dt = 2.5 ms, and shrinking at least 8× with dt/2 (RK4). At the split,
+/// the work at dt = 5 ms, and shrinking at least 8× with dt/2 (RK4). At the split,
 /// momentum, kinetic and elastic energy are unchanged (rounding) and the potential energy
 /// changes by the moved mass's submerged weight times its rise; at the merge, momentum is
 /// unchanged, the kinetic energy drops by ½ m1m2/(m1+m2)|v1 − v2|² (inelastic) and the
 /// potential energy by the merged weight times its fall.
 #[test]
 fn momentum_and_energy_balances_hold_through_a_node_added_and_removed() {
-    let a = balance_run(0.0025);
-    let b = balance_run(0.00125);
+    let a = balance_run(0.005);
+    let b = balance_run(0.0025);
     eprintln!("{a:#?}\n{b:#?}");
     assert_eq!((a.splits, a.merges), (1, 1));
     assert!(

@@ -550,6 +550,12 @@ impl CoupledModel {
         WinchCable::n_max_for(&self.params.sm2.cable, self.winch.max_length)
     }
 
+    /// Stable RK4 step bound of the cable with a winch [s] at normal speed `speed` [m/s]
+    /// (the fixed cable's times `helitow_core::winch::STEP_FACTOR`).
+    fn winch_stable_step(&self, speed: f64) -> f64 {
+        self.params.cable_stable_step(speed) * winch::STEP_FACTOR
+    }
+
     /// Number of states, 25 + 6(N−1) + 12.
     #[getter]
     fn n_states(&self) -> usize {
