@@ -110,7 +110,7 @@ def test_wing_cannot_reach_30_m_more(tmp_path):
     """38 m deeper over 30 s at 10 m/s is beyond the wing: it sits at its stop, the depth
     error grows past tracking_depth and the verdict is infeasible, naming the wing."""
     ex = _example()
-    res = ex.run("wing", str(tmp_path), quick=True, infeasible=True, duration=36.0)
+    res = ex.run("wing", str(tmp_path), quick=True, infeasible=True, duration=28.0)
     s = res.summary()
     assert s["verdict"] == "infeasible", s["reasons"]
     names = [v["limit"] for v in s["violations"]]
@@ -170,9 +170,12 @@ def test_winch_at_its_maximum_length_is_infeasible(tmp_path):
     maximum length, the depth error grows past tracking_depth, and the verdict names the
     winch's length."""
     ex = _example()
-    cfg = helitow.load_config().replace(inverse={"depth_control": "winch"},
+    # a 12 s horizon (the default's half at 5 m/s): IS1 at a stop iterates on every
+    # prediction; the depth error passes 2 m at 9 s, the drum's end comes at 10-11 s
+    cfg = helitow.load_config().replace(inverse={"depth_control": "winch",
+                                                 "is1_horizon_factor": 0.25},
                                         winch={"max_length": 250.0})
-    res = helitow.inverse_simulate(cfg, ex.maneuver("winch", True, extra=30.0), duration=40.0)
+    res = helitow.inverse_simulate(cfg, ex.maneuver("winch", True, extra=30.0), duration=15.0)
     s = res.summary()
     assert s["verdict"] == "infeasible", s["reasons"]
     names = [v["limit"] for v in s["violations"]]

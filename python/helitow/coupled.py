@@ -14,7 +14,7 @@ from .config import Config
 from .errors import ConfigError, SimulationError
 from .heli import HeliTrim, _period
 from .states import coupled_layout, heli_layout
-from .tow import TowTrim, sm2_model
+from .tow import TowTrim
 from .uh60 import heli_params
 
 __all__ = ["coupled_model", "coupled_state_names", "coupled_step", "coupled_initial_state",
@@ -39,9 +39,8 @@ def coupled_step(config: Config, dt_is: float = 0.2, speed: float | None = None,
     passage T = 2π/(4Ω)) and the cable's stable step at ``speed`` (with a ``winch``, that
     of its short top element: the core's winch step factor)."""
     speed = config.flight.speed if speed is None else speed
-    cable = coupled_model(config).cable_stable_step(speed)
-    if winch:
-        cable = sm2_model(config).winch_stable_step(speed)
+    model = coupled_model(config)
+    cable = model.winch_stable_step(speed) if winch else model.cable_stable_step(speed)
     limit = min(_period(config) / 36.0, cable)
     return dt_is / math.ceil(dt_is / limit - 1e-9)
 
