@@ -134,7 +134,8 @@ def test_verdicts_are_the_four_outcomes(run):
     s = run.summary()
     assert s["verdict"] == "feasible" and s["violations"] == [] and s["failure"] is None
     assert {b["limit"] for b in s["limits"]} == set(verdict.LIMIT_NAMES) - {
-        "one_engine_inoperative"}  # off by default: a policy the planner switches on
+        "one_engine_inoperative"} - _DEPTH  # off by default: a policy the planner switches
+    # on; the depth actuators' limits only with their means
     assert s["limiting_factor"] in verdict.LIMIT_NAMES
     assert s["sonar_depth_error_max_m"] >= s["sonar_depth_error_rms_m"] >= 0.0
     c = s["controls"]
