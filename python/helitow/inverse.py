@@ -290,7 +290,8 @@ class InverseSimulator:
         self.layout: StateLayout = coupled_layout(n_el)
         self.model = coupled_model(cfg)
         # the step stable at the largest speed of the maneuver's speed profile
-        self.dt_coupled = coupled_step(cfg, opt.dt, man.max_speed, winch=self.winch)
+        self.dt_coupled = (coupled_step(cfg, opt.dt, man.max_speed, winch=True) if self.winch
+                           else coupled_step(cfg, opt.dt, man.max_speed))
         if self.winch:  # the parked nodes at the suspension point, moving with it
             v0 = man.speed * np.array([math.cos(man.heading), math.sin(man.heading), 0.0])
             xc = embed_winch(xc, cfg.cable.n_elements, n_el, self._hook_of(xc), v0,
@@ -481,9 +482,9 @@ class InverseSimulator:
             if self.winch:
                 x, aux = self._fly_winch(x, u_app, self.t + tj, spc, g)
                 continue
+            kw = {} if wing is None else {"wing_incidence": wing}
             x, _, aux = simulate_coupled(self.config, x, u_app, opt.dt / nsub, t0=self.t + tj,
-                                         dt=self.dt_coupled, gusts=g, sample_every=spc,
-                                         wing_incidence=wing)
+                                         dt=self.dt_coupled, gusts=g, sample_every=spc, **kw)
         return u_first, x, aux
 
     def _fly_winch(self, x: np.ndarray, u: np.ndarray, t0: float, n: int, gusts):
