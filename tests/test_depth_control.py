@@ -166,24 +166,23 @@ def test_winch_tracks_a_depth_change(tmp_path):
 
 
 def test_winch_at_its_maximum_length_is_infeasible(tmp_path):
-    """With a drum of 250 m the winch cannot take the sonar 34 m deeper: it stops at its
+    """With a drum of 245 m the winch cannot take the sonar 34 m deeper: it stops at its
     maximum length, the depth error grows past tracking_depth, and the verdict names the
     winch's length."""
     ex = _example()
-    # a 12 s horizon (the default's half at 5 m/s): IS1 at a stop iterates on every
-    # prediction; the depth error passes 2 m at 9 s, the drum's end comes at 10-11 s
-    cfg = helitow.load_config().replace(inverse={"depth_control": "winch",
-                                                 "is1_horizon_factor": 0.25},
-                                        winch={"max_length": 250.0})
-    res = helitow.inverse_simulate(cfg, ex.maneuver("winch", True, extra=30.0), duration=15.0)
+    # a short drum: its end comes at about 7 s, the depth error passes 2 m at about 9 s
+    # (IS1 iterates hard at a stop: this run is slow)
+    cfg = helitow.load_config().replace(inverse={"depth_control": "winch"},
+                                        winch={"max_length": 245.0})
+    res = helitow.inverse_simulate(cfg, ex.maneuver("winch", True, extra=30.0), duration=12.0)
     s = res.summary()
     assert s["verdict"] == "infeasible", s["reasons"]
     names = [v["limit"] for v in s["violations"]]
     assert "winch_length" in names, s["reasons"]
     v = s["violations"][names.index("winch_length")]
-    assert v["bound"] == 250.0 and "stop" in v["reason"] and "winch" in v["reason"]
+    assert v["bound"] == 245.0 and "stop" in v["reason"] and "winch" in v["reason"]
     _winch_checks(res, cfg)
-    assert res.cable_length.max() == pytest.approx(250.0, abs=0.05)
+    assert res.cable_length.max() == pytest.approx(245.0, abs=0.05)
 
 
 SHORT = Maneuver(speed=10.0, segments=(Segment.straight(6.0),))
