@@ -1,14 +1,14 @@
 """The teardrop with clothoid transitions (issue 12) against the paper's: the curvature jumps
 of the paper's path (seed Table 1) at the two reversals (right on 300 m to left on 140 m and
-back) put spikes into the cyclic pitch; 50 m clothoids (5 s at 10 m/s) make the curvature
+back) put spikes into the cyclic pitch; 100 m clothoids (10 s at 10 m/s) make the curvature
 continuous. Both are inverse-simulated; printed per reversal: the cyclic spike (the peak
-deviation of A1s and B1s from their 5 s running mean within -3..+5 s of the start of the
-curvature change) and the peak cyclic rate there, and the sonar tracking errors. Writes
+deviation of A1s and B1s from their 5 s running mean, from 3 s before the curvature change
+starts to 5 s after it ends) and the peak cyclic rate there, and the sonar tracking errors. Writes
 teardrop_clothoid.png and exits 1 unless the spikes are at least halved and the tracking
 errors no worse.
 
 Run: python examples/teardrop_clothoid.py [--out DIR] [--full] [--clothoid L]
-(quick: the first 62 s, through the first reversal, about 2-4 min; --full: the whole
+(quick: the first 70 s, through the first reversal, about 2-4 min; --full: the whole
 teardrops, about 4-8 min)
 """
 
@@ -25,12 +25,23 @@ from helitow.maneuvers import teardrop
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
-WINDOW = (-3.0, 5.0)  # s around the start of a curvature reversal
+WINDOW = (-3.0, 5.0)  # s before the start and after the end of a curvature reversal
 
 
 def reversals(man):
     """Start times [s] of the two curvature reversals (the entries of turns 2 and 3)."""
     return man.joints[2], man.joints[3]
+
+
+def reversal_windows(man):
+    """(start - 3 s, end + 5 s) of each curvature reversal: the entries of turns 2 and 3
+    (the end is the start for the paper's jumps)."""
+    out = []
+    for i in (2, 3):
+        t0 = man.joints[i]
+        entry = man.segments[i].entry or 0.0
+        out.append((t0 + WINDOW[0], t0 + entry / man.speed + WINDOW[1]))
+    return out
 
 
 def spikes(res, man):
@@ -39,9 +50,9 @@ def spikes(res, man):
     t, u = res.t, res.arrays["controls"]
     n = int(round(5.0 / (t[1] - t[0])))
     out = []
-    for tr in reversals(man):
-        w = (t >= tr + WINDOW[0]) & (t <= tr + WINDOW[1])
-        if t[-1] < tr + WINDOW[1]:
+    for a, b in reversal_windows(man):
+        w = (t >= a) & (t <= b)
+        if t[-1] < b:
             continue
         row = {}
         for name, i in (("A1s", 1), ("B1s", 2)):
@@ -56,8 +67,8 @@ def spikes(res, man):
 def plot(runs, out):
     fig, ax = plt.subplots(4, 2, figsize=(12, 10), sharex=True)
     for label, man, res in runs:
-        for c, tr in enumerate(reversals(man)):
-            if res.t[-1] < tr + WINDOW[1]:
+        for c, (tr, (a, b)) in enumerate(zip(reversals(man), reversal_windows(man))):
+            if res.t[-1] < b:
                 continue
             w = (res.t > tr - 20.0) & (res.t < tr + 15.0)
             tt = res.t[w] - tr
@@ -65,18 +76,20 @@ def plot(runs, out):
             ax[1, c].plot(tt, np.degrees(res.arrays["controls"][1][w]), label=label)
             ax[2, c].plot(tt, np.degrees(res.arrays["controls"][2][w]), label=label)
             ax[3, c].plot(tt, res.sonar_error[w], label=label)
+            for row in ax[:, c]:
+                row.axvspan(a - tr, b - tr, color="C0" if label == "paper" else "C1",
+                            alpha=0.08, zorder=0)
     for c in range(2):
         ax[0, c].set_title(f"curvature reversal {c + 1}")
         ax[-1, c].set_xlabel("time from the start of the curvature change [s]")
         for a in ax[:, c]:
-            a.axvspan(*WINDOW, color="0.9", zorder=0)
             a.grid(alpha=0.3)
     for a, lab in zip(ax[:, 0], ("path curvature [1/km]", "lateral cyclic A1s [deg]",
                                  "longitudinal cyclic B1s [deg]", "sonar error [m]")):
         a.set_ylabel(lab)
     ax[0, 0].legend()
-    fig.suptitle("Teardrop: the paper's path against clothoid transitions (grey: the spike "
-                 "window)")
+    fig.suptitle("Teardrop: the paper's path against clothoid transitions (shaded: the windows "
+                 "of the spike measure)")
     fig.tight_layout()
     fig.savefig(out, dpi=110)
 
@@ -87,7 +100,7 @@ def main(out: str, full: bool, length: float) -> int:
     runs = []
     for label, man in (("paper", teardrop()),
                        (f"clothoid {length:g} m", teardrop(clothoid=length))):
-        res = helitow.inverse_simulate(cfg, man, duration=None if full else 62.0)
+        res = helitow.inverse_simulate(cfg, man, duration=None if full else 70.0)
         if not res.success:
             print(f"{label}: {res.message}")
             return 1
