@@ -930,3 +930,13 @@ def test_the_inverse_desired_depth_is_the_profile(cfg):
     np.testing.assert_array_equal(res.sonar_des, man.sample(res.t)[0])
     np.testing.assert_allclose(res.sonar_des[2], 18.0 + res.t)  # 1 m over 10 m at 10 m/s
     np.testing.assert_allclose(res.sonar_depth_error, res.sonar[2] - res.sonar_des[2])
+
+
+def test_issue12_examples_load():
+    m = load_maneuver(EXAMPLES / "slow_down_turn.toml")
+    np.testing.assert_allclose(m.speeds, [10.0, 10.0, 5.0, 5.0, 5.0, 5.0])
+    assert m.joints[2] - m.joints[1] == pytest.approx(300.0 * math.log(2.0) / 5.0)
+    assert m.heading_change == pytest.approx(math.pi / 2)
+    t = load_maneuver(EXAMPLES / "in_turn.toml")
+    assert t.start_turn_radius == 200.0 and t.curvature_at(0.0) == 1.0 / 200.0
+    assert t.curvature_at(t.duration) == 0.0
