@@ -331,8 +331,11 @@ class Segment(metaclass=_SegmentMeta):
 _INIT_KEYS = ("duration", "length", "radius", "angle", "entry", "exit", "depth", "speed")
 
 
-def _segment_of_kind(kind: Any, **given: Any) -> Segment:
+def _segment_of_kind(kind: Any, duration: float | None = None, length: float | None = None,
+                     radius: float | None = None, angle: float | None = None,
+                     **more: Any) -> Segment:
     """``Segment(kind, ...)``: the segment class registered for ``kind``."""
+    given = {"duration": duration, "length": length, "radius": radius, "angle": angle, **more}
     kinds = tuple(Segment._registry)
     cls = Segment._registry.get(kind) if isinstance(kind, str) else None
     if cls is None:
