@@ -81,6 +81,9 @@ def plot(runs, out):
                             alpha=0.08, zorder=0)
     for c in range(2):
         ax[0, c].set_title(f"curvature reversal {c + 1}")
+        if not ax[0, c].lines:
+            ax[0, c].text(0.5, 0.5, "not reached by the quick run (--full)", ha="center",
+                          transform=ax[0, c].transAxes)
         ax[-1, c].set_xlabel("time from the start of the curvature change [s]")
         for a in ax[:, c]:
             a.grid(alpha=0.3)
