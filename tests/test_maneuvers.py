@@ -940,3 +940,22 @@ def test_issue12_examples_load():
     t = load_maneuver(EXAMPLES / "in_turn.toml")
     assert t.start_turn_radius == 200.0 and t.curvature_at(0.0) == 1.0 / 200.0
     assert t.curvature_at(t.duration) == 0.0
+
+
+def test_campaign_turn_override_keeps_clothoids_and_profiles():
+    from helitow.campaign import _with_turns
+
+    m = turn90(clothoid=50.0)
+    m2 = _with_turns(m, 300.0, 60.0)
+    turns = [s for s in m2.segments if s.kind == "turn"]
+    assert [(s.radius, s.entry, s.exit) for s in turns] == [(300.0, 50.0, 50.0)]
+    assert math.isclose(abs(turns[0].angle), math.radians(60.0))
+
+
+@pytest.mark.parametrize("bad", ["-3", "nan", "0"])
+def test_teardrop_clothoid_flag_rejects_bad_lengths(bad, tmp_path, capsys):
+    from helitow.cli import main
+
+    assert main(["teardrop", "--clothoid", bad, "--out", str(tmp_path / "o")]) == 2
+    assert "--clothoid" in capsys.readouterr().err
+    assert not (tmp_path / "o").exists()

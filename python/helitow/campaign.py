@@ -67,7 +67,7 @@ from . import maneuvers as _maneuvers
 from .config import Config, load_config
 from .config import _parse as _parse_toml
 from .errors import ConfigError, HelitowError
-from .maneuvers import Maneuver, Segment
+from .maneuvers import Maneuver
 from .results import atomic_write
 
 if TYPE_CHECKING:  # pragma: no cover
@@ -265,7 +265,7 @@ def _with_turns(m: Maneuver, radius: float | None, angle_deg: float | None) -> M
             r = s.radius if radius is None else radius
             a = (math.degrees(s.angle) if angle_deg is None
                  else math.copysign(float(angle_deg), s.angle))
-            s = Segment.turn(r, angle_deg=a)
+            s = dataclasses.replace(s, radius=r, angle=math.radians(a))
         segs.append(s)
     return dataclasses.replace(m, segments=tuple(segs))
 

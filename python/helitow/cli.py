@@ -69,8 +69,9 @@ HELI_TRIM_COLUMNS = (
 
 #: Options that take a value which may start with "-" (a negative number or a list that
 #: starts with one): argparse would read "-1,2" as an unknown option.
-_VALUE_OPTIONS = ("--speeds", "--speeds-kt", "--heading-deg", "--depth", "--weight-kg",
-                  "--seed", "--n-elements", "--speed", "--radii", "--elev", "--azim", "--at")
+_VALUE_OPTIONS = ("--clothoid", "--speeds", "--speeds-kt", "--heading-deg", "--depth",
+                  "--weight-kg", "--seed", "--n-elements", "--speed", "--radii", "--elev",
+                  "--azim", "--at")
 
 
 class CliError(HelitowError):
@@ -376,7 +377,7 @@ def _run_inverse(args: argparse.Namespace, maneuver: Maneuver) -> int:
     cfg = _config(args)
     if args.seed < 0:
         raise CliError(f"--seed: must be >= 0, got {args.seed}")
-    _below_vne(cfg, maneuver.speed, f"speed of maneuver '{maneuver.name}'")
+    _below_vne(cfg, maneuver.max_speed, f"top speed of maneuver '{maneuver.name}'")
     _check_out(args.out)
     bar = _progress_bar(maneuver.name)
     try:
@@ -402,7 +403,10 @@ def _run_inverse(args: argparse.Namespace, maneuver: Maneuver) -> int:
 def cmd_teardrop(args: argparse.Namespace) -> int:
     from .maneuvers import teardrop
 
-    return _run_inverse(args, teardrop())
+    if args.clothoid is not None and not (math.isfinite(args.clothoid) and args.clothoid > 0):
+        raise ConfigError(f"--clothoid: must be a positive length in m, got {args.clothoid}")
+    return _run_inverse(args, teardrop() if args.clothoid is None
+                        else teardrop(clothoid=args.clothoid))
 
 
 def cmd_run(args: argparse.Namespace) -> int:
@@ -515,6 +519,9 @@ def _add_inverse(sub: Any, common: _Parser) -> None:
                         "seed's teardrop (Table 1)", description="Inverse-simulate the "
                         "seed's teardrop (Table 1) and write results and plots.",
                         epilog=epilog)
+    td.add_argument("--clothoid", type=float, default=None, metavar="L",
+                    help="clothoid entry/exit length of the turns [m] (continuous curvature; "
+                    "default: the paper's path)")
     td.set_defaults(func=cmd_teardrop)
     rn = sub.add_parser("run", parents=[common, inv], help="inverse simulation of a "
                         "maneuver TOML file ([[segment]] tables)", description="Inverse-"
