@@ -3,7 +3,7 @@
 //! State of the cable block, 6(N−1): for inner node i = 1 … N−1, (ṙ_i, r_i) in NED
 //! [m/s, m]. Nodes 0 and N are end points whose motion is given (the suspension point and
 //! the sonar joint, or prescribed ends when the cable runs alone).
-use crate::math::{put3, sign0, v3, V3};
+use crate::math::{atan, put3, sign0, v3, V3};
 use crate::path::PointPath;
 use crate::rk4::OdeSystem;
 
@@ -168,8 +168,23 @@ fn f_p_sc(s: f64, c: f64) -> f64 {
     0.5 - 0.1 * c + 0.1 * s - 0.4 * (c * c - s * s) - 0.011 * (2.0 * s * c)
 }
 
+/// η = atan2(|v_n|, |v_q|) ∈ [0, π/2] from its half-angle tangent τ = tan(η/2) =
+/// |v_n|/(|v| + |v_q|) ∈ [0, 1]: η = 2 atan τ, with the libm-free [`atan`] (one division
+/// for τ, which the normal loading below reuses, instead of an atan2 call).
+#[inline(always)]
+pub fn eta_from_half_tangent(tau: f64) -> f64 {
+    2.0 * atan(tau)
+}
+
 /// Drag on one element for relative velocity `vr` (element mid-point minus fluid), axis
 /// `q` (unit), K = ½ρC_D d ℓ0.
+///
+/// Ablow–Schechter: f = −K|v|² [f_q(η) sign(v_q) q + f_p(η) v_n/|v_n|]. With s = sin η,
+/// c = cos η and c² + s² = 1, f_p = 0.1(1 − c) + 0.1s + 0.8s² − 0.022sc
+/// = s [0.1τ + 0.1 + 0.8s − 0.022c] (1 − c = sτ), so the normal part is
+/// −K (0.1|v|(1 + τ) + 0.8|v_n| − 0.022|v_q|) v_n: no division by |v_n|, no cancellation
+/// as η → 0. Branch-free apart from the model (selects only), so the block loop of
+/// [`cable_rhs`] vectorises.
 #[inline(always)]
 pub fn element_drag(vr: &V3, q: &V3, k: f64, model: DragModel) -> V3 {
     let vq = vr.dot(q);
@@ -179,17 +194,15 @@ pub fn element_drag(vr: &V3, q: &V3, k: f64, model: DragModel) -> V3 {
         DragModel::Normal => vn * (-k * vn_norm),
         DragModel::AblowSchechter => {
             let v2 = vr.norm_squared();
-            if v2 == 0.0 {
-                return V3::zeros();
-            }
-            let eta = vn_norm.atan2(vq.abs());
-            let mut f = q * (-k * v2 * f_q(eta) * sign0(vq));
-            if vn_norm > 0.0 {
-                // sin η, cos η from the velocity components (no second trigonometric call)
-                let v = v2.sqrt();
-                f -= vn * (k * v2 * f_p_sc(vn_norm / v, vq.abs() / v) / vn_norm);
-            }
-            f
+            let v = v2.sqrt();
+            let aq = vq.abs();
+            let tau = vn_norm / (v + aq);
+            let eta = eta_from_half_tangent(tau);
+            let c_q = -k * v2 * f_q(eta) * sign0(vq);
+            let c_n = -k * (0.1 * v * (1.0 + tau) + 0.8 * vn_norm - 0.022 * aq);
+            // v = 0: τ = 0/0; the select drops it
+            let moving = v2 > 0.0;
+            q * if moving { c_q } else { 0.0 } + vn * if moving { c_n } else { 0.0 }
         }
     }
 }
@@ -207,6 +220,156 @@ fn node(x: &[f64], ends: &CableEnds, j: usize, n: usize) -> (V3, V3) {
     }
 }
 
+/// Elements per block: their end nodes are copied from the interleaved state into arrays
+/// (structure of arrays), the elements' forces computed in one branch-free loop the
+/// compiler vectorises, then scattered onto the nodes in element order.
+const LANES: usize = 8;
+
+/// Inputs of a block: nodes first − 1 … first − 1 + LANES (those past node N are padding),
+/// and per element its rest length ℓ0 [m] and 1/ℓ0 (all alike today).
+#[derive(Clone, Copy)]
+struct BlockIn {
+    /// Node positions [m] and velocities [m/s], by component.
+    r: [[f64; LANES + 1]; 3],
+    v: [[f64; LANES + 1]; 3],
+    l0: [f64; LANES],
+    inv_l0: [f64; LANES],
+}
+
+/// What the block loop needs besides the nodes.
+#[derive(Clone, Copy)]
+struct BlockConst {
+    ea: f64,
+    cvd: f64,
+    /// Drag constants K of water and air [kg/m]; `air` = 1 with air drag, else 0.
+    k_w: f64,
+    k_a: f64,
+    air: f64,
+    current: V3,
+    wind: V3,
+    /// Half the weight of the fluid an element's node share displaces, in water and in
+    /// air: ½ρV_n g [N].
+    hb_w: f64,
+    hb_a: f64,
+}
+
+/// Outputs of a block, per element.
+struct BlockOut {
+    /// Forces on node i − 1 and on node i: ±q (EA ε⁺ + C_vd ε̇) plus half the drag of
+    /// the element's main fluid (water if any part is wet) [N].
+    fa: [[f64; LANES]; 3],
+    fb: [[f64; LANES]; 3],
+    /// Half the buoyancy of the element (upward) [N].
+    half_buoyancy: [f64; LANES],
+    /// Drag power of the main fluid [W] and damping power C_vd ε̇² ℓ0 (dissipated) [W].
+    drag_power: [f64; LANES],
+    damping_power: [f64; LANES],
+    /// Unit axis q, mid-point velocity [m/s] and wet fraction (for the air's part of an
+    /// element across the surface).
+    q: [[f64; LANES]; 3],
+    vm: [[f64; LANES]; 3],
+    wet: [f64; LANES],
+}
+
+impl BlockOut {
+    fn new() -> Self {
+        BlockOut {
+            fa: [[0.0; LANES]; 3],
+            fb: [[0.0; LANES]; 3],
+            half_buoyancy: [0.0; LANES],
+            drag_power: [0.0; LANES],
+            damping_power: [0.0; LANES],
+            q: [[0.0; LANES]; 3],
+            vm: [[0.0; LANES]; 3],
+            wet: [0.0; LANES],
+        }
+    }
+}
+
+/// Wet fraction of an element with end depths `za`, `zb` (z down, surface z = 0); a
+/// select of values (the quotient is only used across the surface).
+#[inline(always)]
+fn wet_fraction(za: f64, zb: f64) -> f64 {
+    let across = za.max(zb) / (za - zb).abs();
+    if za >= 0.0 && zb >= 0.0 {
+        1.0
+    } else if za <= 0.0 && zb <= 0.0 {
+        0.0
+    } else {
+        across
+    }
+}
+
+/// Axial and drag forces of a block of elements (no branches on the data).
+#[inline(always)]
+fn block_forces(b: &BlockIn, c: &BlockConst, model: DragModel, o: &mut BlockOut) {
+    let node = |k: usize| {
+        (
+            V3::new(b.r[0][k], b.r[1][k], b.r[2][k]),
+            V3::new(b.v[0][k], b.v[1][k], b.v[2][k]),
+        )
+    };
+    for k in 0..LANES {
+        let ((ra, va), (rb, vb)) = (node(k), node(k + 1));
+        let d = rb - ra;
+        let len = d.norm();
+        let q = d * (1.0 / len);
+        let eps = (len - b.l0[k]) * b.inv_l0[k];
+        let eps_dot = (vb - va).dot(&q) * b.inv_l0[k];
+        let g = q * (c.ea * eps.max(0.0) + c.cvd * eps_dot); // pulls node i−1 towards i
+                                                             // Fluid drag at the mid-point, weighted by the wet fraction of the element: the
+                                                             // water's here (the air's part of an element across the surface in the scatter).
+        let vm = (va + vb) * 0.5;
+        let wet = wet_fraction(ra.z, rb.z);
+        let in_water = wet > 0.0;
+        let u = if in_water { c.current } else { c.wind };
+        let kf = if in_water { c.k_w } else { c.k_a };
+        let w = if in_water { wet } else { c.air };
+        let fh = element_drag(&(vm - u), &q, kf, model) * w;
+        // Drag and buoyancy of the element in equal halves on its two nodes (seed §2.2).
+        let half = fh * 0.5;
+        let (fa, fb) = (g + half, half - g);
+        for j in 0..3 {
+            o.fa[j][k] = fa[j];
+            o.fb[j][k] = fb[j];
+            o.q[j][k] = q[j];
+            o.vm[j][k] = vm[j];
+        }
+        o.half_buoyancy[k] = wet * c.hb_w + (1.0 - wet) * c.hb_a;
+        o.drag_power[k] = fh.dot(&vm);
+        o.damping_power[k] = c.cvd * eps_dot * eps_dot * b.l0[k];
+        o.wet[k] = wet;
+    }
+}
+
+/// [`block_forces`] with the drag model a constant.
+#[inline(always)]
+fn block_forces_model(b: &BlockIn, c: &BlockConst, model: DragModel, o: &mut BlockOut) {
+    match model {
+        DragModel::Normal => block_forces(b, c, DragModel::Normal, o),
+        DragModel::AblowSchechter => block_forces(b, c, DragModel::AblowSchechter, o),
+    }
+}
+
+/// [`block_forces_model`] compiled for AVX2 (4 lanes instead of SSE2's 2). The same IEEE
+/// operations in the same order (no FMA contraction), so the results are bit for bit
+/// those of the baseline build (test below).
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+fn block_forces_avx2(b: &BlockIn, c: &BlockConst, model: DragModel, o: &mut BlockOut) {
+    block_forces_model(b, c, model, o)
+}
+
+/// [`block_forces_model`], on AVX2 when the CPU has it.
+fn block_forces_of(b: &BlockIn, c: &BlockConst, model: DragModel, o: &mut BlockOut) {
+    #[cfg(target_arch = "x86_64")]
+    if std::arch::is_x86_feature_detected!("avx2") {
+        // SAFETY: the CPU supports AVX2 (checked just above).
+        return unsafe { block_forces_avx2(b, c, model, o) };
+    }
+    block_forces_model(b, c, model, o)
+}
+
 /// Cable right-hand side (seed eq. 1). `x`, `dx`: the 6(N−1) cable states. Returns the end
 /// loads. No allocation.
 pub fn cable_rhs(
@@ -221,89 +384,94 @@ pub fn cable_rhs(
     let l0 = p.l0();
     let m = p.node_mass();
     let vol = p.node_volume();
-    let ea = p.axial_stiffness;
     let cvd = p.damping;
-    let k_w = 0.5 * env.rho_water * p.drag_coefficient * p.diameter * l0;
     let k_a = 0.5 * env.rho_air * p.drag_coefficient * p.diameter * l0;
+    let c = BlockConst {
+        ea: p.axial_stiffness,
+        cvd,
+        k_w: 0.5 * env.rho_water * p.drag_coefficient * p.diameter * l0,
+        k_a,
+        air: if p.air_drag { 1.0 } else { 0.0 },
+        current: fluid.current,
+        wind: fluid.wind,
+        hb_w: 0.5 * env.rho_water * vol * env.gravity,
+        hb_a: 0.5 * env.rho_air * vol * env.gravity,
+    };
+    let x = &x[..6 * (n - 1)];
+    let dx = &mut dx[..6 * (n - 1)];
 
     // Accelerations are accumulated as forces in the ṙ slots, positions' rates are velocities.
     // Weight here; buoyancy is added per element below (half of each adjacent element's
     // share, with its wet fraction), so that it is continuous across the sea surface.
-    for j in 1..n {
-        let b = 6 * (j - 1);
-        dx[b] = 0.0;
-        dx[b + 1] = 0.0;
-        dx[b + 2] = m * env.gravity;
-        dx[b + 3] = x[b];
-        dx[b + 4] = x[b + 1];
-        dx[b + 5] = x[b + 2];
+    for (dxj, xj) in dx.chunks_exact_mut(6).zip(x.chunks_exact(6)) {
+        dxj[0] = 0.0;
+        dxj[1] = 0.0;
+        dxj[2] = m * env.gravity;
+        dxj[3] = xj[0];
+        dxj[4] = xj[1];
+        dxj[5] = xj[2];
     }
 
     let mut loads = CableLoads::default();
-    let (mut ra, mut va) = node(x, ends, 0, n);
-    for i in 1..=n {
-        let (rb, vb) = node(x, ends, i, n);
-        let d = rb - ra;
-        let len = d.norm();
-        let q = d / len;
-        let dv = vb - va;
-        let eps = (len - l0) / l0;
-        let eps_dot = dv.dot(&q) / l0;
-        let f_int = ea * eps.max(0.0) + cvd * eps_dot;
-        let g = q * f_int; // pulls node i−1 towards i, node i towards i−1
-
-        // Fluid drag at the mid-point, weighted by the wet fraction of the element.
-        let vm = (va + vb) * 0.5;
-        let (za, zb) = (ra.z, rb.z);
-        let s = if za >= 0.0 && zb >= 0.0 {
-            1.0
-        } else if za <= 0.0 && zb <= 0.0 {
-            0.0
-        } else {
-            za.max(zb) / (za - zb).abs()
-        };
-        let mut fh = V3::zeros();
-        if s > 0.0 {
-            fh += element_drag(&(vm - fluid.current), &q, k_w, p.drag_model) * s;
+    let mut blk = BlockIn {
+        r: [[0.0; LANES + 1]; 3],
+        v: [[0.0; LANES + 1]; 3],
+        l0: [l0; LANES],
+        inv_l0: [1.0 / l0; LANES],
+    };
+    let mut out = BlockOut::new();
+    for first in (1..=n).step_by(LANES) {
+        // Block of elements first … first + count − 1; element i joins nodes i − 1 and i.
+        let count = LANES.min(n + 1 - first);
+        for k in 0..=count {
+            let (r, v) = node(x, ends, first - 1 + k, n);
+            for j in 0..3 {
+                blk.r[j][k] = r[j];
+                blk.v[j][k] = v[j];
+            }
         }
-        if s < 1.0 && p.air_drag {
-            fh += element_drag(&(vm - fluid.wind), &q, k_a, p.drag_model) * (1.0 - s);
+        block_forces_of(&blk, &c, p.drag_model, &mut out);
+        // Scatter, in element order; the end points (suspension point, sonar joint)
+        // receive the force only, no buoyancy.
+        for k in 0..count {
+            let i = first + k;
+            let col = |a: &[[f64; LANES]; 3]| V3::new(a[0][k], a[1][k], a[2][k]);
+            let (mut fa, mut fb) = (col(&out.fa), col(&out.fb));
+            let s = out.wet[k];
+            if s > 0.0 && s < 1.0 && p.air_drag {
+                let vm = col(&out.vm);
+                let air = element_drag(&(vm - fluid.wind), &col(&out.q), k_a, p.drag_model);
+                let air = air * (1.0 - s);
+                fa += air * 0.5;
+                fb += air * 0.5;
+                loads.drag_power += air.dot(&vm);
+            }
+            loads.drag_power += out.drag_power[k];
+            loads.damping_power -= out.damping_power[k];
+            let hb = out.half_buoyancy[k];
+            if i == 1 {
+                loads.top = fa;
+            } else {
+                let b = 6 * (i - 2);
+                dx[b] += fa.x;
+                dx[b + 1] += fa.y;
+                dx[b + 2] += fa.z - hb;
+            }
+            if i == n {
+                loads.bottom = fb;
+            } else {
+                let b = 6 * (i - 1);
+                dx[b] += fb.x;
+                dx[b + 1] += fb.y;
+                dx[b + 2] += fb.z - hb;
+            }
         }
-        loads.drag_power += fh.dot(&vm);
-        loads.damping_power -= cvd * eps_dot * eps_dot * l0;
-
-        // Drag and buoyancy of the element in equal halves on its two nodes (seed §2.2);
-        // the end points (suspension point, sonar joint) receive the drag half only.
-        let rho_e = s * env.rho_water + (1.0 - s) * env.rho_air;
-        let half_buoyancy = 0.5 * rho_e * vol * env.gravity; // upward
-        let half = fh * 0.5;
-        let fa = g + half; // on node i−1
-        let fb = half - g; // on node i
-        if i == 1 {
-            loads.top = fa;
-        } else {
-            let b = 6 * (i - 2);
-            dx[b] += fa.x;
-            dx[b + 1] += fa.y;
-            dx[b + 2] += fa.z - half_buoyancy;
-        }
-        if i == n {
-            loads.bottom = fb;
-        } else {
-            let b = 6 * (i - 1);
-            dx[b] += fb.x;
-            dx[b + 1] += fb.y;
-            dx[b + 2] += fb.z - half_buoyancy;
-        }
-        ra = rb;
-        va = vb;
     }
     let inv_m = 1.0 / m;
-    for j in 1..n {
-        let b = 6 * (j - 1);
-        dx[b] *= inv_m;
-        dx[b + 1] *= inv_m;
-        dx[b + 2] *= inv_m;
+    for dxj in dx.chunks_exact_mut(6) {
+        dxj[0] *= inv_m;
+        dxj[1] *= inv_m;
+        dxj[2] *= inv_m;
     }
     loads
 }
@@ -377,6 +545,127 @@ pub fn straight_line_state(p: &CableParams, r0: &V3, rn: &V3, v: &V3, out: &mut 
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The drag as it was written before the libm-free form: η by atan2, f_p from sin η
+    /// and cos η, the normal part along v_n/|v_n| (and the numpy oracle's form).
+    fn element_drag_atan2(vr: &V3, q: &V3, k: f64) -> V3 {
+        let vq = vr.dot(q);
+        let vn = vr - q * vq;
+        let vn_norm = vn.norm();
+        let v2 = vr.norm_squared();
+        if v2 == 0.0 {
+            return V3::zeros();
+        }
+        let eta = vn_norm.atan2(vq.abs());
+        let mut f = q * (-k * v2 * f_q(eta) * sign0(vq));
+        if vn_norm > 0.0 {
+            f -= vn * (k * v2 * f_p(eta) / vn_norm);
+        }
+        f
+    }
+
+    /// (speed, angle η between the velocity and the axis) over a dense grid: η from 0 to π
+    /// (both senses along the axis) with the exact 0, π/2, π, at tiny to huge speeds.
+    fn grid() -> impl Iterator<Item = (f64, f64)> {
+        let speeds = [0.0, 1e-150, 1e-12, 1e-3, 0.3, 1.0, 5.0, 40.0, 1e6, 1e100];
+        speeds.into_iter().flat_map(|v| {
+            (0..=4000)
+                .map(|k| k as f64 * std::f64::consts::PI / 4000.0)
+                .chain([std::f64::consts::FRAC_PI_2, 1e-9, 1e-300])
+                .map(move |e| (v, e))
+        })
+    }
+
+    #[test]
+    fn eta_from_the_half_angle_tangent_matches_atan2() {
+        let mut worst: f64 = 0.0;
+        for (v, e) in grid() {
+            let (vn, vq) = (v * e.sin(), (v * e.cos()).abs());
+            if v == 0.0 {
+                continue;
+            }
+            let v = (vn * vn + vq * vq).sqrt();
+            let eta = eta_from_half_tangent(vn / (v + vq));
+            let reference = vn.atan2(vq);
+            let err = (eta - reference).abs() / reference.max(f64::MIN_POSITIVE);
+            worst = worst.max(err);
+            assert!(
+                err <= 1e-15 || (eta - reference).abs() < 1e-300,
+                "η = {e}, |v| = {v}: {eta} vs {reference}"
+            );
+        }
+        assert_eq!(eta_from_half_tangent(0.0), 0.0);
+        assert_eq!(eta_from_half_tangent(1.0), std::f64::consts::FRAC_PI_2);
+        assert!(worst < 1e-15, "worst relative error {worst:e}");
+    }
+
+    #[test]
+    fn libm_free_ablow_schechter_drag_matches_the_atan2_form() {
+        let q = V3::new(0.6, -0.48, 0.64); // unit
+        let n1 = V3::new(0.8, 0.36, -0.48); // unit, normal to q
+        let mut worst: f64 = 0.0;
+        for (v, e) in grid() {
+            let vr = (q * e.cos() + n1 * e.sin()) * v;
+            let k = 3.7;
+            let f = element_drag(&vr, &q, k, DragModel::AblowSchechter);
+            let r = element_drag_atan2(&vr, &q, k);
+            let scale = k * vr.norm_squared();
+            if scale == 0.0 {
+                assert_eq!(f, V3::zeros());
+                continue;
+            }
+            let err = ((f - r) / scale).norm();
+            worst = worst.max(err);
+            assert!(err < 1e-13, "η = {e}, |v| = {v}: {f:?} vs {r:?}");
+        }
+        assert!(worst < 1e-13, "worst {worst:e}");
+    }
+
+    #[test]
+    fn block_forces_are_the_same_bits_on_every_instruction_set() {
+        let mut b = BlockIn {
+            r: [[0.0; LANES + 1]; 3],
+            v: [[0.0; LANES + 1]; 3],
+            l0: [30.0; LANES],
+            inv_l0: [1.0 / 30.0; LANES],
+        };
+        for k in 0..=LANES {
+            let t = k as f64;
+            b.r[0][k] = -29.9 * t + (0.7 * t).sin();
+            b.r[1][k] = 0.3 * (1.3 * t).cos();
+            b.r[2][k] = -40.0 + 12.0 * t; // across the surface
+            b.v[0][k] = 5.0 + 0.2 * (2.1 * t).sin();
+            b.v[1][k] = 0.1 * t;
+            b.v[2][k] = -0.05 * t;
+        }
+        let c = BlockConst {
+            ea: 3.4e6,
+            cvd: 900.0,
+            k_w: 18.0,
+            k_a: 0.02,
+            air: 1.0,
+            current: V3::new(0.3, -0.2, 0.0),
+            wind: V3::new(-4.0, 2.0, 0.0),
+            hb_w: 2.0,
+            hb_a: 0.002,
+        };
+        for model in [DragModel::Normal, DragModel::AblowSchechter] {
+            let (mut o1, mut o2) = (BlockOut::new(), BlockOut::new());
+            block_forces_model(&b, &c, model, &mut o1);
+            block_forces_of(&b, &c, model, &mut o2);
+            let bits = |o: &BlockOut| {
+                let mut v: Vec<u64> = Vec::new();
+                for a in [&o.fa, &o.fb, &o.q, &o.vm] {
+                    v.extend(a.iter().flatten().map(|x| x.to_bits()));
+                }
+                for a in [&o.half_buoyancy, &o.drag_power, &o.damping_power, &o.wet] {
+                    v.extend(a.iter().map(|x| x.to_bits()));
+                }
+                v
+            };
+            assert_eq!(bits(&o1), bits(&o2));
+        }
+    }
 
     #[test]
     fn loading_functions_have_the_right_limits() {

@@ -4,7 +4,7 @@
 //! State (12): u_b, v_b, w_b [m/s] CG velocity in body axes; p_b, q_b, r_b [rad/s];
 //! phi, theta, psi [rad]; x_e, y_e, z_e [m] CG position in NED.
 use crate::cable::Env;
-use crate::math::{dcm_body_to_ned, euler_rates, put3, v3, M3, V3};
+use crate::math::{dcm_body_to_ned, dcm_from_sin_cos, euler_rates_sin_cos, put3, v3, M3, V3};
 use crate::rk4::OdeSystem;
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
@@ -60,27 +60,37 @@ pub struct SonarParams {
 /// parabolic polar, blended by a smoothstep past stall into the flat plate.
 #[inline]
 pub fn polar(alpha: f64, aspect_ratio: f64, p: &SonarParams) -> (f64, f64) {
+    polar_sin_cos(alpha, alpha.sin_cos(), aspect_ratio, p)
+}
+
+/// [`polar`] with sin α and cos α given (flat plate: C_L = sin 2α, C_D = cd0 + 2 sin²α).
+#[inline(always)]
+fn polar_sin_cos(
+    alpha: f64,
+    (sa, ca): (f64, f64),
+    aspect_ratio: f64,
+    p: &SonarParams,
+) -> (f64, f64) {
     let xs = ((alpha.abs() - p.stall_angle) / p.stall_blend).clamp(0.0, 1.0);
     let s = xs * xs * (3.0 - 2.0 * xs);
     let cl_lin = p.lift_slope * alpha;
-    let (sa, ca) = alpha.sin_cos();
     let cl = (1.0 - s) * cl_lin + s * 2.0 * sa * ca;
     let k = 1.0 / (std::f64::consts::PI * aspect_ratio * p.oswald);
     let cd = p.cd0 + (1.0 - s) * k * cl_lin * cl_lin + s * 2.0 * sa * sa;
     (cl, cd)
 }
 
+/// Incidence α = atan(num/den) ∈ [−π/2, π/2] of the velocity (den, num) in a surface's
+/// plane, with its sine and cosine from the components (no trigonometric call):
+/// cos α = |den|/|v|, sin α = ±num/|v| (den = 0: α = ±π/2 by the sign of num). `vv` = |v| > 0.
 #[inline(always)]
-fn incidence(num: f64, den: f64) -> f64 {
-    if den != 0.0 {
-        (num / den).atan()
-    } else if num > 0.0 {
-        std::f64::consts::FRAC_PI_2
-    } else if num < 0.0 {
-        -std::f64::consts::FRAC_PI_2
-    } else {
-        0.0
-    }
+fn incidence(num: f64, den: f64, vv: f64) -> (f64, (f64, f64)) {
+    // atan(|num|/|den|) with the sign of num/den (den = 0: ±π/2 from num; num = 0: 0)
+    let sgn = if den >= 0.0 { 1.0 } else { -1.0 };
+    let a = (num.abs() / den.abs()).atan();
+    let a = if (num < 0.0) != (den < 0.0) { -a } else { a };
+    let inv = 1.0 / vv;
+    (a, (sgn * num * inv, den.abs() * inv))
 }
 
 /// Hydrodynamic force and moment about the CG, body axes, for velocity relative to the
@@ -89,6 +99,7 @@ pub fn hydrodynamics(vr: &V3, w: &V3, rho: f64, theta_w: f64, p: &SonarParams) -
     let s_body = std::f64::consts::PI * p.diameter * p.diameter / 4.0;
     let mut f = vr * (-0.5 * rho * p.body_cd * s_body * vr.norm());
     let mut m = V3::zeros();
+    let (sw, cw) = theta_w.sin_cos();
     for srf in &p.surfaces {
         let vk = vr + w.cross(&srf.position);
         let fk = match srf.kind {
@@ -97,11 +108,13 @@ pub fn hydrodynamics(vr: &V3, w: &V3, rho: f64, theta_w: f64, p: &SonarParams) -
                 if vv == 0.0 {
                     continue;
                 }
-                let mut a = incidence(vk.z, vk.x);
+                let (mut a, (mut sa, mut ca)) = incidence(vk.z, vk.x, vv);
                 if srf.kind == SurfaceKind::Wing {
+                    // α + θ_w, its sine and cosine by the angle-sum formulas
                     a += theta_w;
+                    (sa, ca) = (sa * cw + ca * sw, ca * cw - sa * sw);
                 }
-                let (cl, cd) = polar(a, srf.aspect_ratio, p);
+                let (cl, cd) = polar_sin_cos(a, (sa, ca), srf.aspect_ratio, p);
                 let c = 0.5 * rho * srf.area * vv;
                 V3::new(
                     c * (cl * vk.z - cd * vk.x),
@@ -114,8 +127,8 @@ pub fn hydrodynamics(vr: &V3, w: &V3, rho: f64, theta_w: f64, p: &SonarParams) -
                 if vv == 0.0 {
                     continue;
                 }
-                let b = incidence(vk.y, vk.x);
-                let (cl, cd) = polar(b, srf.aspect_ratio, p);
+                let (b, sc) = incidence(vk.y, vk.x, vv);
+                let (cl, cd) = polar_sin_cos(b, sc, srf.aspect_ratio, p);
                 let c = 0.5 * rho * srf.area * vv;
                 V3::new(
                     c * (cl * vk.y - cd * vk.x),
@@ -151,7 +164,9 @@ pub fn sonar_rhs(
     env: &Env,
     dx: &mut [f64],
 ) {
-    let t_il = dcm_body_to_ned(x[6], x[7], x[8]);
+    // sin and cos of φ, θ once, for the DCM and the Euler rates
+    let (scf, sct) = (x[6].sin_cos(), x[7].sin_cos());
+    let t_il = dcm_from_sin_cos(scf, sct, x[8].sin_cos());
     let t_li = t_il.transpose();
     let v = v3(x, 0);
     let w = v3(x, 3);
@@ -168,7 +183,7 @@ pub fn sonar_rhs(
 
     let vdot = force / p.mass - w.cross(&v);
     let wdot = p.inertia_inv * (moment - w.cross(&(p.inertia * w)));
-    let edot = euler_rates(x[6], x[7], &w);
+    let edot = euler_rates_sin_cos(scf, sct, &w);
     let rdot = t_il * v;
     put3(dx, 0, &vdot);
     put3(dx, 3, &wdot);
