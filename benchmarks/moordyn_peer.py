@@ -249,6 +249,8 @@ def run_tow(
         ``wall_s`` [s] time spent inside the MoorDyn ``Step`` calls only,
         ``sim_s`` [s] simulated time, ``n_steps`` [-] internal RK4 steps,
         ``ns_per_segment_eval`` [ns] = wall_s*1e9/(n_steps*4*N),
+        ``ns_per_segment_eval_cpu`` [ns]: the same from this thread's CPU time (what a
+        loaded machine gives to other processes does not count),
         ``sim_s_per_wall_s`` [-],
         ``top_force`` [N] (3,) NED force of the cable on the top point, averaged over
         the last ``average_s`` (MoorDyn's coupled-point force: end-segment tension +
@@ -346,7 +348,7 @@ def run_tow(
             return x_top, v_top
 
         t_series, ftop_s, fbot_s, pbot_s, ttop_s, tbot_s = [], [], [], [], [], []
-        wall = 0.0
+        wall = cpu = 0.0
         system = None
         try:
             with _capture_fd_output(logpath, quiet):
@@ -365,9 +367,10 @@ def run_tow(
             t = 0.0
             for k in range(n_couple):
                 x, v = coupled_state(t)
-                t0 = time.perf_counter()
+                t0, c0 = time.perf_counter(), time.thread_time()
                 f = moordyn.Step(system, x, v, t, cdt_call)
                 wall += time.perf_counter() - t0
+                cpu += time.thread_time() - c0
                 t = (k + 1) * cdt
                 if f is None:
                     raise RuntimeError(f"MoorDyn Step failed at t = {t:.3f} s")
@@ -410,6 +413,7 @@ def run_tow(
         sim_s=sim_s,
         n_steps=n_steps,
         ns_per_segment_eval=wall * 1e9 / (n_steps * 4 * n),
+        ns_per_segment_eval_cpu=cpu * 1e9 / (n_steps * 4 * n),
         sim_s_per_wall_s=sim_s / wall if wall > 0 else float("inf"),
         top_force=ftop_a[window].mean(axis=0),
         top_force_std=ftop_a[window].std(axis=0),
