@@ -6,8 +6,11 @@ IS2).
 Prints the wall time, the real-time factor (simulated maneuver seconds per wall second),
 the ratio to the forward simulation, and where the time goes (setup = trims; IS1 = SM2
 predictions; IS2 = SM1 Newton integrations; coupled = the forward steps). With --json the
-last line is one JSON object with at least wall_s, real_time_factor and ratio_to_forward.
+last line is one JSON object with at least wall_s, real_time_factor, ratio_to_forward,
+threads (rayon's workers for IS1's batched predictions) and profile_s.
 Run: python benchmarks/bench_inverse.py [--json] [--maneuver teardrop|turn90]
+     [--n-elements N] [--threads T] [--set inverse.is1_jac_elements=6 ...]
+(--threads sets [inverse] is1_threads; RAYON_NUM_THREADS sets rayon's default pool.)
 """
 
 from __future__ import annotations
@@ -18,6 +21,7 @@ import platform
 import time
 
 import helitow
+import helitow._core as _core
 import numpy as np
 from helitow import inverse, maneuvers
 from helitow.coupled import coupled_step, simulate_coupled
@@ -27,11 +31,31 @@ def main(argv=None) -> dict:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--json", action="store_true")
     p.add_argument("--maneuver", default="teardrop", choices=("teardrop", "turn90"))
+    p.add_argument("--n-elements", type=int, default=None, help="cable.n_elements")
+    p.add_argument("--threads", type=int, default=None, help="[inverse] is1_threads")
+    p.add_argument("--duration", type=float, default=None, help="simulate only this long [s]")
+    p.add_argument("--set", action="append", default=[], metavar="SECTION.KEY=VALUE",
+                   help="override a setting (value parsed as JSON, else a string)")
     args = p.parse_args(argv)
     cfg = helitow.load_config()
+    over: dict = {}
+    if args.n_elements is not None:
+        over.setdefault("cable", {})["n_elements"] = args.n_elements
+    if args.threads is not None:
+        over.setdefault("inverse", {})["is1_threads"] = args.threads
+    for item in args.set:
+        key, _, val = item.partition("=")
+        sec, _, name = key.partition(".")
+        try:
+            v = json.loads(val)
+        except json.JSONDecodeError:
+            v = val
+        over.setdefault(sec, {})[name] = v
+    if over:
+        cfg = cfg.replace(**over)
     man = getattr(maneuvers, args.maneuver)()
     t0 = time.perf_counter()
-    res = inverse.inverse_simulate(cfg, man)
+    res = inverse.inverse_simulate(cfg, man, duration=args.duration)
     wall = time.perf_counter() - t0
     sim_t = float(res.t[-1])
     # forward: replay the applied controls on the coupled model, 0.2 s at a time
@@ -54,12 +78,16 @@ def main(argv=None) -> dict:
         "forward_wall_s": fwd,
         "ratio_to_forward": wall / fwd,
         "profile_s": prof,
+        "n_elements": cfg.cable.n_elements,
+        "threads": int(_core.parallel_threads(cfg.inverse.is1_threads)),
+        "settings": over,
         "sonar_error_rms_m": float(np.sqrt(np.mean(res.sonar_error ** 2))),
         "sonar_error_max_m": float(res.sonar_error.max()),
         "machine": platform.machine(),
         "build_profile": helitow.build_profile,
     }
-    print(f"{man.name}: {sim_t:.1f} of {man.duration:.1f} s simulated "
+    print(f"{man.name}: {sim_t:.1f} of {man.duration:.1f} s simulated at N = "
+          f"{cfg.cable.n_elements}, {out['threads']} thread(s) "
           f"({'complete' if res.success else res.message})")
     print(f"inverse simulation wall {wall:.1f} s, real-time factor {sim_t / wall:.2f}; "
           f"plain coupled forward run {fwd:.2f} s; ratio {wall / fwd:.1f}")

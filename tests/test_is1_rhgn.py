@@ -7,11 +7,12 @@ import numpy as np
 import pytest
 from helitow import is1, maneuvers
 from helitow.inverse import InverseError, Is1State, inverse_simulate, is1_solver
+from helitow.tow import stable_step
 
 SPEED, RADIUS, DURATION = 5.0, 250.0, 20.0  # the seed stops at t = 16.2 s here
 
 
-def _is1_alone(cfg, man, duration):
+def _is1_alone(cfg, man, duration, with_u=False):
     """IS1 alone (the method of ``[inverse] is1_method``) on SM2 from the tow trim, the
     sonar placed on the path: the sonar's horizontal error [m] at each δt (raises
     InverseError where IS1 fails)."""
@@ -25,13 +26,14 @@ def _is1_alone(cfg, man, duration):
     st = Is1State(t=0.0, xs=lay.translate(tow.state, shift), rj=rj,
                   u=np.array([man.speed, 0.0]))
     solver = is1_solver(cfg, man)
-    err = []
+    err, us = [], []
     for _ in range(int(round(duration / cfg.inverse.dt))):
         out = solver.step(st)
         st = out.next_state(cfg.inverse.dt)
         des, _, _ = man.sample(st.t)
         err.append(np.hypot(*(out.xs[lay.sonar_position][:2] - des[:2])))
-    return np.array(err)
+        us.append(out.u)
+    return (np.array(err), np.array(us)) if with_u else np.array(err)
 
 
 @pytest.fixture(scope="module")
@@ -79,3 +81,78 @@ def test_rhgn_horizon_scales_with_the_tow_time_constant(cfg):
     h1, _, _ = is1.rhgn_horizon(opt, 240.0, 1.0)
     assert h10 >= opt.settle_is1 and h5 > h10
     assert h1 == pytest.approx(opt.is1_horizon_max)
+
+
+# ------------------------------------------------ the batched predictions (issue 11)
+
+def _tow_start(cfg, speed=10.0):
+    tow = helitow.trim_tow(cfg, speed)
+    return tow.state.copy(), tow.nodes[0].copy()
+
+
+def test_a_batch_is_bit_identical_to_separate_predictions(cfg):
+    """Sm2Model.simulate_batch: the same trajectories as simulate, run by run, whatever the
+    number of rayon workers (the finite-difference sensitivity must not depend on them)."""
+    import helitow._core as _core
+    from helitow.tow import sm2_model
+
+    model = sm2_model(cfg)
+    x0, r0 = _tow_start(cfg)
+    t = np.linspace(0.0, 3.0, 16)
+    paths = []
+    for k in range(5):
+        v = np.tile([10.0, 0.4 * k - 0.8, 0.0], (t.size, 1))
+        v[:, 1] += 0.3 * np.sin(t + k)
+        pos = r0 + np.vstack([np.zeros(3), np.cumsum(0.5 * (v[1:] + v[:-1]) * 0.2, axis=0)])
+        paths.append(_core.Path.hermite(t, pos, v))
+    steps = _core.Steps(0.005, 600, 40, 0.0)
+    inp = _core.Sm2Inputs(np.zeros(3), np.zeros(3), cfg.sonar.wing_incidence)
+    alone = [model.simulate(x0, steps, p, inp) for p in paths]
+    for threads in (0, 1, 2, 3):
+        runs = model.simulate_batch(x0[None, :], steps, paths, inp, threads)
+        assert len(runs) == len(paths)
+        for a, b in zip(alone, runs, strict=True):
+            assert np.array_equal(a.samples, b.samples) and np.array_equal(a.outputs, b.outputs)
+            assert np.array_equal(a.x_final, b.x_final) and b.failure is None
+    two = model.simulate_batch(np.vstack([x0, x0]), steps, paths[:2], inp)
+    assert np.array_equal(two[1].samples, alone[1].samples)
+    with pytest.raises(ValueError, match="x0 must have 1 or 5 rows"):
+        model.simulate_batch(np.vstack([x0, x0]), steps, paths, inp)
+    assert _core.parallel_threads(3) == 3 and _core.parallel_threads() >= 1
+
+
+def test_is1_sm2_step_is_below_the_stable_step_and_divides_dt(cfg):
+    for n, top in ((6, 0.0), (6, 0.01), (24, 0.01), (6, 0.001)):
+        c = cfg.replace(cable={"n_elements": n}, inverse={"is1_max_step": top})
+        h = is1.is1_step_size(c, 10.0)
+        stable = stable_step(c, 10.0)
+        assert h < stable and h <= (top or c.simulation.dt) + 1e-15
+        ratio = c.inverse.dt / h
+        assert abs(ratio - round(ratio)) < 1e-9
+        # the largest such step: one more step per δt would go below both limits
+        assert c.inverse.dt / (round(ratio) - 1) > min(0.999 * stable, top or c.simulation.dt) \
+            if ratio > 1.5 else True
+
+
+def test_is1_jac_elements_must_divide_the_cable(cfg):
+    from helitow.errors import ConfigError
+
+    man = maneuvers.turn90(speed=10.0, radius=250.0)
+    with pytest.raises(ConfigError, match="is1_jac_elements = 4"):
+        is1_solver(cfg.replace(inverse={"is1_jac_elements": 4}), man)
+    s = is1_solver(cfg.replace(cable={"n_elements": 12}, inverse={"is1_jac_elements": 6}), man)
+    assert s.models.jac_stride == 2 and s.models.jac.n_states == 6 * 5 + 12
+
+
+def test_is1_at_the_stable_step_agrees_with_a_fine_step(cfg):
+    """RK4 convergence as the oracle: IS1's predictions at the largest stable step
+    ([inverse] is1_max_step 0.01 s, bound by the stable step 8.8 ms at N = 6) fly the same
+    suspension-point velocities and sonar as at 2 ms, far inside the IS1 tolerance."""
+    man = maneuvers.turn90(speed=10.0, radius=150.0)
+    fine = cfg.replace(inverse={"is1_max_step": 0.002})
+    coarse = cfg.replace(inverse={"is1_max_step": 0.01})
+    assert is1.is1_step_size(coarse, 10.0) > 4 * is1.is1_step_size(fine, 10.0)
+    e_f, u_f = _is1_alone(fine, man, 3.0, with_u=True)
+    e_c, u_c = _is1_alone(coarse, man, 3.0, with_u=True)
+    assert np.max(np.abs(u_f - u_c)) * cfg.inverse.settle_is1 < 1e-3 * cfg.inverse.tol_is1
+    assert np.max(np.abs(e_f - e_c)) < 1e-4

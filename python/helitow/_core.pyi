@@ -13,7 +13,8 @@ import numpy as np
 from numpy.typing import NDArray
 
 __all__ = [
-    "cable_state_names", "heli_control_names", "heli_state_names", "schema_roundtrip",
+    "cable_state_names", "heli_control_names", "heli_state_names", "parallel_threads",
+    "schema_roundtrip",
     "sm2_input_names", "sonar_state_names", "state_layout", "state_names", "CableEnds",
     "CoupledInputs", "CoupledModel", "Failure", "HeliInputs", "HeliModel", "HeliParams",
     "Path", "Sm2Inputs", "Sm2Model", "Steps", "Trajectory", "__version__", "build_profile",
@@ -125,6 +126,13 @@ class Sm2Model:
         """Forward simulation with the suspension point on ``path``; ``callback(t_done,
         t_total)`` between chunks. Outputs (n_s x 6): the force on the suspension point
         NED [N], its position NED [m]."""
+    def simulate_batch(
+        self, x0: _F, steps: Steps, paths: Sequence[Path], inputs: Sm2Inputs, threads: int = 0,
+    ) -> list[Trajectory]:
+        """One forward simulation per path over the same schedule, in parallel (rayon) with
+        the GIL released: ``x0`` (1 x n) shared or (len(paths) x n). Each trajectory is
+        bit-identical to :meth:`simulate` with the same arguments. ``threads``: 0 for rayon's
+        global pool (``RAYON_NUM_THREADS``, else the cores), else that many workers."""
     def simulate_cable(self, x0: _F, steps: Steps, ends: CableEnds) -> Trajectory:
         """The cable alone (6(N-1) states) with its ends prescribed. Outputs (n_s x 6): the
         force of the cable on its top end and on its bottom end, NED [N]."""
@@ -219,5 +227,8 @@ def sonar_state_names() -> list[str]:
 def cable_state_names(n_elements: int) -> list[str]:
     """Names of the 6(N-1) cable states for N elements, in order."""
 
+def parallel_threads(threads: int = 0) -> int:
+    """Rayon's worker count for ``threads`` (0: the global pool, ``RAYON_NUM_THREADS`` or
+    the number of cores)."""
 def sm2_input_names() -> list[str]:
     """Names of the 13 SM2 inputs, in order."""

@@ -290,7 +290,11 @@ class Inverse:
     max(settle_is1, is1_horizon_factor L/V) capped at is1_horizon_max [s], is1_knots
     velocity knots, regularisation weights is1_smooth and is1_rate [s^2], Jacobian refresh
     is1_jac_every steps, finite-difference step is1_fd_step [m/s] and initial
-    Levenberg-Marquardt damping is1_lm_damping."""
+    Levenberg-Marquardt damping is1_lm_damping; the sensitivity's SM2 with is1_jac_elements
+    cable elements (0: cable.n_elements; else a divisor of it), IS1's SM2 RK4 step at most
+    is1_max_step [s] (0: simulation.dt; always below the stable step), and is1_threads
+    rayon workers for the batched predictions (0: rayon's default, RAYON_NUM_THREADS or
+    the cores)."""
 
     dt: float = _f(">0", "s")
     settle_is1: float = _f(">0", "s")
@@ -323,6 +327,9 @@ class Inverse:
     is1_jac_every: int = _f("int>=1<=10000")
     is1_fd_step: float = _f(">0", "m/s")
     is1_lm_damping: float = _f(">0")
+    is1_jac_elements: int = _f("int>=0<=1000")
+    is1_max_step: float = _f(">=0", "s")
+    is1_threads: int = _f("int>=0<=1024")
 
 
 @dataclass(frozen=True)

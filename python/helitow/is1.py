@@ -49,8 +49,8 @@ from .maneuvers import Maneuver
 from .states import sm2_layout
 from .tow import sm2_model
 
-__all__ = ["METHODS", "Is1", "Is1Rhgn", "Is1State", "Is1Step", "is1_solver", "is1_step_size",
-           "RhgnMemo", "RhgnStep", "rhgn_step", "rhgn_horizon"]
+__all__ = ["METHODS", "Is1", "Is1Models", "Is1Rhgn", "Is1State", "Is1Step", "is1_models",
+           "is1_solver", "is1_step_size", "RhgnMemo", "RhgnStep", "rhgn_step", "rhgn_horizon"]
 
 _DIVERGED = "the SM2 step may be too large for this cable: lower simulation.dt"
 
@@ -118,52 +118,61 @@ def _basis(tau: np.ndarray, knots: np.ndarray) -> np.ndarray:
     return b
 
 
-def rhgn_step(model, t: float, xs: np.ndarray, rj: np.ndarray, cfg, man, opt, dt_sm2: float,
-              memo: RhgnMemo, u_prev: np.ndarray, sonar_error=None) -> RhgnStep:
-    """One receding-horizon Gauss–Newton IS1 step from time ``t``: SM2 state ``xs``, J at
-    ``rj`` (3,), ``u_prev`` (2,) J's current planned velocity (the warm start of the first
-    step). ``memo`` is updated in place. Raises :class:`Is1Failure`."""
-    dt = opt.dt
-    speed = man.speed
-    hor, k, h = rhgn_horizon(opt, cfg.cable.length, speed)
-    m = int(round(hor / dt))
-    ns = int(round(dt / dt_sm2))
-    n_hor = m * ns
-    tau = np.linspace(0.0, hor, m + 1)
-    knots = h * np.arange(k + 1)
-    env = cfg.environment
-    cur = np.asarray(env.current, float)
-    wind = np.asarray(env.wind, float)
-    tw = cfg.sonar.wing_incidence
-    sonar_xy = sm2_layout(cfg.cable.n_elements).span("sonar.x_e", 2)
-    tgt_all, _, psi_d = man.sample(t + tau)
-    tgt = tgt_all[:2, 1:].T.copy()  # (m, 2), at τ = δt, ..., H
-    if sonar_error is not None and opt.guidance and opt.sonar_guidance_gain > 0:
-        tgt += opt.sonar_guidance_gain * tau[1:, None] * np.asarray(sonar_error)[None, :]
-    c, s = np.cos(psi_d), np.sin(psi_d)
-    basis = _basis(tau, knots)  # (m+1, K+1)
-    w_trap = np.diff(tau)
+@dataclass
+class Is1Models:
+    """The SM2 models of one rhgn IS1: ``model`` (the full one: residuals and the flown
+    state) at RK4 step ``dt``, and ``jac`` at step ``jac_dt``, the model of the
+    finite-difference sensitivity: the same, or the cable with ``[inverse]
+    is1_jac_elements`` elements (every ``jac_stride``-th node of the full one). The
+    perturbed predictions run as one batch on ``threads`` rayon workers (0: rayon's pool)."""
 
-    def plan(p):
-        a = basis @ p  # (m+1, 2): along, across
-        vel = np.column_stack([c * a[:, 0] - s * a[:, 1], s * a[:, 0] + c * a[:, 1],
-                               np.zeros(m + 1)])
-        seg = 0.5 * (vel[1:] + vel[:-1]) * w_trap[:, None]
-        pos = rj + np.vstack([np.zeros(3), np.cumsum(seg, axis=0)])
-        return pos, vel
+    model: _core.Sm2Model
+    dt: float
+    jac: _core.Sm2Model
+    jac_dt: float
+    jac_stride: int
+    inputs: _core.Sm2Inputs
+    threads: int
 
-    def predict(p):
-        pos, vel = plan(p)
-        run = model.simulate(xs, _core.Steps(dt_sm2, n_hor, ns, t),
-                             _core.Path.hermite(t + tau, pos, vel), _core.Sm2Inputs(cur, wind, tw))
-        memo.n_pred += 1
-        if run.failure is not None:
-            return None, None, None
-        return run.samples[:, sonar_xy], run.samples, run.outputs
+    @property
+    def n_threads(self) -> int:
+        """The rayon workers the batches run on."""
+        return int(_core.parallel_threads(self.threads))
 
-    sq = 1.0 / math.sqrt(m)
 
-    # regularisation rows: R p - d  (flattened p: [p0a, p0c, p1a, p1c, ...])
+def is1_models(config: Config, speed: float, dt_sm2: float | None = None) -> Is1Models:
+    """The :class:`Is1Models` of ``config`` at ``speed`` [m/s] (``dt_sm2``: the full model's
+    step, default :func:`is1_step_size`). Raises :class:`ConfigError` if is1_jac_elements
+    does not divide cable.n_elements."""
+    opt, n = config.inverse, config.cable.n_elements
+    dt = is1_step_size(config, speed) if dt_sm2 is None else dt_sm2
+    env = config.environment
+    inputs = _core.Sm2Inputs(np.asarray(env.current, float), np.asarray(env.wind, float),
+                             config.sonar.wing_incidence)
+    nc = opt.is1_jac_elements or n
+    if nc > n or n % nc or nc < 2:
+        raise ConfigError(f"inverse.is1_jac_elements = {opt.is1_jac_elements}: must be 0 or "
+                          f"a divisor >= 2 of cable.n_elements = {n}")
+    model = sm2_model(config)
+    if nc == n:
+        return Is1Models(model, dt, model, dt, 1, inputs, opt.is1_threads)
+    coarse = config.replace(cable={"n_elements": nc})
+    return Is1Models(model, dt, sm2_model(coarse), is1_step_size(coarse, speed), n // nc,
+                     inputs, opt.is1_threads)
+
+
+def _coarse_state(xs: np.ndarray, n: int, stride: int) -> np.ndarray:
+    """The SM2 state of the cable with n / stride elements through every stride-th node of
+    the one with n (the sonar's states unchanged)."""
+    if stride == 1:
+        return xs
+    nodes = xs[:6 * (n - 1)].reshape(n - 1, 6)[stride - 1::stride]
+    return np.concatenate([nodes.reshape(-1), xs[6 * (n - 1):]])
+
+
+def _regularisation(opt, k: int, p_ref0: np.ndarray):
+    """The rows R and the residual function pf -> R pf - d of the regularisation
+    (flattened p: [p0a, p0c, p1a, p1c, ...])."""
     npar = 2 * (k + 1)
     rows = []
     if opt.is1_smooth > 0 and k >= 1:
@@ -173,16 +182,6 @@ def rhgn_step(model, t: float, xs: np.ndarray, rj: np.ndarray, cfg, man, opt, dt
                 d[2 * j + q, 2 * j + q] = -1.0
                 d[2 * j + q, 2 * (j + 1) + q] = 1.0
         rows.append(math.sqrt(opt.is1_smooth) * d)
-    # warm start: the previous plan shifted by δt (knots are fixed relative to t)
-    if memo.p is None:
-        along = c[0] * u_prev[0] + s[0] * u_prev[1]
-        across = -s[0] * u_prev[0] + c[0] * u_prev[1]
-        p0 = np.tile([along, across], (k + 1, 1))
-    else:
-        old = memo.p
-        p0 = np.column_stack([np.interp(knots + dt, knots, old[:, 0]),
-                              np.interp(knots + dt, knots, old[:, 1])])
-    p_ref0 = p0[0].copy()
     if opt.is1_rate > 0:
         r0 = np.zeros((2, npar))
         r0[0, 0] = r0[1, 1] = 1.0
@@ -196,43 +195,177 @@ def rhgn_step(model, t: float, xs: np.ndarray, rj: np.ndarray, cfg, man, opt, dt
             r[n_smooth:n_smooth + 2] -= math.sqrt(opt.is1_rate) * p_ref0
         return r
 
+    return reg, reg_res
+
+
+class _Horizon:
+    """The least-squares problem of one rhgn step from t: the plan of knot values p, SM2's
+    predictions along it (the full model) and their finite-difference sensitivity (one
+    batch of perturbed predictions, on the sensitivity model)."""
+
+    def __init__(self, mods: Is1Models, t, xs, rj, cfg, man, opt, memo, sonar_error):
+        self.mods, self.t, self.xs, self.rj, self.opt, self.memo = mods, t, xs, rj, opt, memo
+        dt = opt.dt
+        hor, k, h = rhgn_horizon(opt, cfg.cable.length, man.speed)
+        self.hor, self.k, self.m = hor, k, int(round(hor / dt))
+        self.npar = 2 * (k + 1)
+        m = self.m
+        self.tau = np.linspace(0.0, hor, m + 1)
+        self.knots = h * np.arange(k + 1)
+        n = cfg.cable.n_elements
+        self.sonar_xy = sm2_layout(n).span("sonar.x_e", 2)
+        self.sonar_xy_jac = sm2_layout(n // mods.jac_stride).span("sonar.x_e", 2)
+        self.steps = _core.Steps(mods.dt, m * int(round(dt / mods.dt)),
+                                 int(round(dt / mods.dt)), t)
+        self.steps_jac = _core.Steps(mods.jac_dt, m * int(round(dt / mods.jac_dt)),
+                                     int(round(dt / mods.jac_dt)), t)
+        self.xs_jac = _coarse_state(xs, n, mods.jac_stride)
+        tgt_all, _, psi_d = man.sample(t + self.tau)
+        self.tgt = tgt_all[:2, 1:].T.copy()  # (m, 2), at τ = δt, ..., H
+        if sonar_error is not None and opt.guidance and opt.sonar_guidance_gain > 0:
+            self.tgt += (opt.sonar_guidance_gain * self.tau[1:, None]
+                         * np.asarray(sonar_error)[None, :])
+        self.c, self.s = np.cos(psi_d), np.sin(psi_d)
+        self.basis = _basis(self.tau, self.knots)  # (m+1, K+1)
+        self.w_trap = np.diff(self.tau)
+        self.sq = 1.0 / math.sqrt(m)
+
+    def plan(self, p):
+        """(positions (m+1, 3), velocities (m+1, 3)) of J along the knot values p."""
+        m, c, s = self.m, self.c, self.s
+        a = self.basis @ p  # (m+1, 2): along, across
+        vel = np.column_stack([c * a[:, 0] - s * a[:, 1], s * a[:, 0] + c * a[:, 1],
+                               np.zeros(m + 1)])
+        seg = 0.5 * (vel[1:] + vel[:-1]) * self.w_trap[:, None]
+        pos = self.rj + np.vstack([np.zeros(3), np.cumsum(seg, axis=0)])
+        return pos, vel
+
+    def _path(self, pf):
+        pos, vel = self.plan(pf.reshape(self.k + 1, 2))
+        return _core.Path.hermite(self.t + self.tau, pos, vel)
+
+    def predict(self, pf):
+        """(sonar xy (m, 2), samples, outputs) of the full model along the flat knot
+        values pf, or Nones if the prediction diverged."""
+        run = self.mods.model.simulate(self.xs, self.steps, self._path(pf), self.mods.inputs)
+        self.memo.n_pred += 1
+        if run.failure is not None:
+            return None, None, None
+        return run.samples[:, self.sonar_xy], run.samples, run.outputs
+
+    def batch(self, pfs, sensitivity: bool):
+        """The trajectories along each flat knot vector of pfs, in one parallel batch on the
+        full model or (``sensitivity``) the sensitivity model."""
+        mods = self.mods
+        model, x0, steps = ((mods.jac, self.xs_jac, self.steps_jac) if sensitivity
+                            else (mods.model, self.xs, self.steps))
+        self.memo.n_pred += len(pfs)
+        return model.simulate_batch(x0[None, :], steps, [self._path(q) for q in pfs],
+                                    mods.inputs, mods.threads)
+
+    def perturbed(self, pf, sign=1.0, cols=None):
+        fd = self.opt.is1_fd_step
+        out = []
+        for j in range(self.npar) if cols is None else cols:
+            q = pf.copy()
+            q[j] += sign * fd
+            out.append(q)
+        return out
+
+    def jacobian(self, pf, y, runs=None):
+        """Forward differences of the predicted sonar xy in each knot value (backward where
+        the forward prediction diverged). ``runs``: the forward predictions if already
+        made (on the full model). On a coarse sensitivity model the differences are taken
+        against its own prediction along pf."""
+        xy, fd = self.sonar_xy, self.opt.is1_fd_step
+        if runs is None:
+            if self.mods.jac_stride == 1:
+                runs = self.batch(self.perturbed(pf), False)
+            else:
+                xy = self.sonar_xy_jac
+                runs = self.batch([pf, *self.perturbed(pf)], True)
+                if runs[0].failure is not None:
+                    raise InverseError(f"IS1 (rhgn) at t = {self.t:.1f} s: the SM2 prediction "
+                                       f"diverged in the sensitivity", step="IS1",
+                                       hint=_DIVERGED)
+                y, runs = runs[0].samples[:, xy], runs[1:]
+        cols = [j for j, r in enumerate(runs) if r.failure is not None]
+        back = dict(zip(cols, self.batch(self.perturbed(pf, -1.0, cols),
+                                         self.mods.jac_stride > 1))) if cols else {}
+        jac = np.empty((2 * self.m, self.npar))
+        for j in range(self.npar):
+            r, h = (back[j], -fd) if j in back else (runs[j], fd)
+            if r.failure is not None:
+                raise InverseError(f"IS1 (rhgn) at t = {self.t:.1f} s: the SM2 prediction "
+                                   f"diverged in the sensitivity", step="IS1", hint=_DIVERGED)
+            jac[:, j] = (r.samples[:, xy] - y).reshape(-1) / h
+        self.memo.n_jac += 1
+        return jac
+
+    def start(self, pf, need_jac: bool):
+        """The prediction along the warm start pf, and the sensitivity there if
+        ``need_jac`` (in one batch with it on the full model)."""
+        if need_jac and self.mods.jac_stride == 1:
+            runs = self.batch([pf, *self.perturbed(pf)], False)
+            r0 = runs[0]
+            if r0.failure is not None:
+                return None, None, None, None
+            y = r0.samples[:, self.sonar_xy]
+            return y, r0.samples, r0.outputs, self.jacobian(pf, y, runs[1:])
+        y, smp, aux = self.predict(pf)
+        if y is None or not need_jac:
+            return y, smp, aux, None
+        return y, smp, aux, self.jacobian(pf, y)
+
+
+def rhgn_step(model, t: float, xs: np.ndarray, rj: np.ndarray, cfg, man, opt, dt_sm2: float,
+              memo: RhgnMemo, u_prev: np.ndarray, sonar_error=None,
+              models: Is1Models | None = None) -> RhgnStep:
+    """One receding-horizon Gauss–Newton IS1 step from time ``t``: SM2 state ``xs``, J at
+    ``rj`` (3,), ``u_prev`` (2,) J's current planned velocity (the warm start of the first
+    step). ``memo`` is updated in place. ``models``: the SM2 models (default: ``model`` at
+    step ``dt_sm2`` for everything). Raises :class:`Is1Failure`."""
+    if models is None:
+        env = cfg.environment
+        inputs = _core.Sm2Inputs(np.asarray(env.current, float), np.asarray(env.wind, float),
+                                 cfg.sonar.wing_incidence)
+        models = Is1Models(model, dt_sm2, model, dt_sm2, 1, inputs, opt.is1_threads)
+    hz = _Horizon(models, t, xs, rj, cfg, man, opt, memo, sonar_error)
+    k, knots, c, s, dt = hz.k, hz.knots, hz.c, hz.s, opt.dt
+    # warm start: the previous plan shifted by δt (knots are fixed relative to t)
+    if memo.p is None:
+        along = c[0] * u_prev[0] + s[0] * u_prev[1]
+        across = -s[0] * u_prev[0] + c[0] * u_prev[1]
+        p0 = np.tile([along, across], (k + 1, 1))
+    else:
+        old = memo.p
+        p0 = np.column_stack([np.interp(knots + dt, knots, old[:, 0]),
+                              np.interp(knots + dt, knots, old[:, 1])])
+    reg, reg_res = _regularisation(opt, k, p0[0].copy())
+    pf = p0.reshape(-1).copy()
+    jac = memo.jac
+    need = jac is None or jac.shape != (2 * hz.m, hz.npar) or memo.jac_age >= opt.is1_jac_every
+    y, smp, aux, jac_new = hz.start(pf, need)
+    if y is None:
+        raise InverseError(f"IS1 (rhgn) at t = {t:.1f} s: the SM2 prediction of the warm "
+                           f"start diverged", step="IS1", hint=_DIVERGED)
+    if need:
+        jac, memo.jac_age = jac_new, 0
+    return _lm_solve(hz, reg, reg_res, pf, (y, smp, aux), jac, need)
+
+
+def _lm_solve(hz: _Horizon, reg, reg_res, pf, pred, jac, fresh: bool) -> RhgnStep:
+    """Levenberg–Marquardt from the flat knot values pf with prediction pred = (sonar xy,
+    samples, outputs) and sensitivity jac (``fresh``: just computed)."""
+    opt, memo, sq, npar, tgt = hz.opt, hz.memo, hz.sq, hz.npar, hz.tgt
+    y, smp, aux = pred
+
     def cost_of(e, pf):
         rr = reg_res(pf)
         return float(sq * sq * np.sum(e * e) + rr @ rr)
 
-    pf = p0.reshape(-1).copy()
-    y, smp, aux = predict(p0)
-    if y is None:
-        raise InverseError(f"IS1 (rhgn) at t = {t:.1f} s: the SM2 prediction of the warm "
-                           f"start diverged", step="IS1", hint=_DIVERGED)
     e = (y - tgt).reshape(-1)
     cost = cost_of(e, pf)
-    fd = opt.is1_fd_step
-
-    def jacobian(pf, y):
-        jac = np.empty((2 * m, npar))
-        for j in range(npar):
-            q = pf.copy()
-            q[j] += fd
-            yj, _, _ = predict(q.reshape(k + 1, 2))
-            if yj is None:
-                q[j] -= 2 * fd
-                yj, _, _ = predict(q.reshape(k + 1, 2))
-                if yj is None:
-                    raise InverseError(f"IS1 (rhgn) at t = {t:.1f} s: the SM2 prediction "
-                                       f"diverged in the sensitivity", step="IS1",
-                                       hint=_DIVERGED)
-                jac[:, j] = (yj - y).reshape(-1) / (-fd)
-            else:
-                jac[:, j] = (yj - y).reshape(-1) / fd
-        memo.n_jac += 1
-        return jac
-
-    jac = memo.jac
-    fresh = False
-    if jac is None or jac.shape != (2 * m, npar) or memo.jac_age >= opt.is1_jac_every:
-        jac = jacobian(pf, y)
-        fresh, memo.jac_age = True, 0
     mu = opt.is1_lm_damping
     it = 0
     converged = False
@@ -257,7 +390,7 @@ def rhgn_step(model, t: float, xs: np.ndarray, rj: np.ndarray, cfg, man, opt, dt
             dp = np.linalg.solve(a_mat + mu * np.diag(np.diag(a_mat) + 1e-9), -g)
             pred_dec = -(g @ dp) - 0.5 * dp @ a_mat @ dp
             q = pf + dp
-            y2, smp2, aux2 = predict(q.reshape(k + 1, 2))
+            y2, smp2, aux2 = hz.predict(q)
             if y2 is not None:
                 e2 = (y2 - tgt).reshape(-1)
                 c2 = cost_of(e2, q)
@@ -270,7 +403,7 @@ def rhgn_step(model, t: float, xs: np.ndarray, rj: np.ndarray, cfg, man, opt, dt
                     accepted = True
                     break
             if not fresh:
-                jac = jacobian(pf, y)
+                jac = hz.jacobian(pf, y)
                 fresh, memo.jac_age = True, 0
                 break  # re-form the normal equations with the fresh sensitivity
             mu *= 4.0
@@ -281,25 +414,34 @@ def rhgn_step(model, t: float, xs: np.ndarray, rj: np.ndarray, cfg, man, opt, dt
         elif fresh and mu > 1e6:
             break  # no decreasing step even with a fresh sensitivity
     if not converged:
-        worst = float(np.max(np.hypot(*(y - tgt).T)))
-        raise InverseError(
-            f"IS1 (rhgn) did not converge at t = {t:.1f} s: after {it} iterations the "
-            f"Gauss-Newton step still changes the predicted sonar by {step_change:.2f} m "
-            f"(tolerance {opt.tol_is1} m), cost {cost:.3g} m², worst predicted sonar error "
-            f"{worst:.2f} m over the {hor:.1f} s horizon", step="IS1", residual=step_change,
-            hint="a longer horizon ([inverse] is1_horizon_factor), more regularisation "
-            "(is1_smooth, is1_rate) or more iterations (max_iter_is1); if the predicted error "
-            "stays large the maneuver may be beyond what the tow can follow (a larger radius "
-            "or another speed)")
-    memo.p = pf.reshape(k + 1, 2).copy()
+        _no_convergence(hz, it, step_change, cost, y)
+    return _finish(hz, pf, jac, it, cost, y, smp, aux)
+
+
+def _no_convergence(hz: _Horizon, it: int, step_change: float, cost: float, y) -> None:
+    worst = float(np.max(np.hypot(*(y - hz.tgt).T)))
+    raise InverseError(
+        f"IS1 (rhgn) did not converge at t = {hz.t:.1f} s: after {it} iterations the "
+        f"Gauss-Newton step still changes the predicted sonar by {step_change:.2f} m "
+        f"(tolerance {hz.opt.tol_is1} m), cost {cost:.3g} m², worst predicted sonar error "
+        f"{worst:.2f} m over the {hz.hor:.1f} s horizon", step="IS1", residual=step_change,
+        hint="a longer horizon ([inverse] is1_horizon_factor), more regularisation "
+        "(is1_smooth, is1_rate) or more iterations (max_iter_is1); if the predicted error "
+        "stays large the maneuver may be beyond what the tow can follow (a larger radius "
+        "or another speed)")
+
+
+def _finish(hz: _Horizon, pf, jac, it, cost, y, smp, aux) -> RhgnStep:
+    memo = hz.memo
+    memo.p = pf.reshape(hz.k + 1, 2).copy()
     memo.jac = jac
     memo.jac_age += 1
     memo.steps += 1
-    pos, vel = plan(memo.p)
-    err = np.hypot(*(y - tgt).T)
+    pos, vel = hz.plan(memo.p)
+    err = np.hypot(*(y - hz.tgt).T)
     return RhgnStep(u=vel[0, :2].copy(), xs=smp[0].copy(), rj_next=pos[1].copy(),
-                   tension=aux[0, :3].copy(), iters=it, plan=(tau, pos, vel), cost=cost,
-                   err_max=float(err.max()), n_pred=memo.n_pred)
+                    tension=aux[0, :3].copy(), iters=it, plan=(hz.tau, pos, vel), cost=cost,
+                    err_max=float(err.max()), n_pred=memo.n_pred)
 
 
 # ------------------------------------------------------------ the seed's IS1 (§3.2)
@@ -338,10 +480,11 @@ class Is1Step:
 
 def is1_step_size(config: Config, speed: float) -> float:
     """SM2's RK4 step inside IS1 [s]: the largest that divides δt and is below both the
-    configured step and the cable's stable step at ``speed``."""
+    configured step (``[inverse] is1_max_step``, 0: ``simulation.dt``) and the cable's stable
+    step at ``speed``."""
     dt = config.inverse.dt
-    return dt / math.ceil(dt / min(config.simulation.dt, sm2_model(config).stable_step(speed)
-                                   * 0.999))
+    top = config.inverse.is1_max_step or config.simulation.dt
+    return dt / math.ceil(dt / min(top, sm2_model(config).stable_step(speed) * 0.999))
 
 
 class Is1:
@@ -447,13 +590,13 @@ class Is1Rhgn:
 
     def __init__(self, config: Config, maneuver: Maneuver, dt_sm2: float | None = None):
         self.config, self.maneuver, self.opt = config, maneuver, config.inverse
-        self.model = sm2_model(config)
-        self.dt_sm2 = is1_step_size(config, maneuver.speed) if dt_sm2 is None else dt_sm2
+        self.models = is1_models(config, maneuver.speed, dt_sm2)
+        self.model, self.dt_sm2 = self.models.model, self.models.dt
         self.memo = RhgnMemo()
 
     def step(self, st: Is1State, sonar_error: np.ndarray | None = None) -> Is1Step:
         r = rhgn_step(self.model, st.t, st.xs, st.rj, self.config, self.maneuver, self.opt,
-                      self.dt_sm2, self.memo, st.u, sonar_error)
+                      self.dt_sm2, self.memo, st.u, sonar_error, self.models)
         return Is1Step(t=st.t, u=r.u, xs=r.xs, rj=r.rj_next, tension=r.tension,
                        iterations=r.iters, plan=r.plan)
 

@@ -189,6 +189,88 @@ impl<S: Simulate> Run<S> {
     }
 }
 
+/// Independent runs of one kind of system over the same schedule, advanced in parallel
+/// (rayon), e.g. the finite-difference copies of a prediction. Each run is exactly the
+/// [`Run`] it would be alone (same steps, same arithmetic), so the trajectories are
+/// bit-identical to separate runs, whatever the number of threads.
+pub struct Batch<S: Simulate + Send> {
+    pub runs: Vec<Run<S>>,
+    pool: Option<rayon::ThreadPool>,
+}
+
+/// Rayon's worker count for `threads` (0: the global pool, which honours
+/// `RAYON_NUM_THREADS`, else the number of cores).
+pub fn pool_threads(threads: usize) -> usize {
+    if threads == 0 {
+        rayon::current_num_threads()
+    } else {
+        threads
+    }
+}
+
+impl<S: Simulate + Send> Batch<S> {
+    /// One run per (system, initial state), on `threads` workers (0: rayon's global pool).
+    pub fn new(
+        systems: Vec<S>,
+        x0s: &[&[f64]],
+        steps: Steps,
+        threads: usize,
+    ) -> Result<Self, String> {
+        if systems.len() != x0s.len() {
+            return Err(format!(
+                "{} systems but {} initial states",
+                systems.len(),
+                x0s.len()
+            ));
+        }
+        let runs = systems
+            .into_iter()
+            .zip(x0s)
+            .map(|(s, x0)| Run::new(s, x0, steps))
+            .collect::<Result<Vec<_>, _>>()?;
+        let pool = if threads == 0 {
+            None
+        } else {
+            let p = rayon::ThreadPoolBuilder::new().num_threads(threads).build();
+            Some(p.map_err(|e| e.to_string())?)
+        };
+        Ok(Batch { runs, pool })
+    }
+
+    /// The workers this batch runs on.
+    pub fn threads(&self) -> usize {
+        self.pool
+            .as_ref()
+            .map_or_else(rayon::current_num_threads, |p| p.current_num_threads())
+    }
+
+    /// True when every run is finished.
+    pub fn finished(&self) -> bool {
+        self.runs.iter().all(Run::finished)
+    }
+
+    /// Take up to `max_steps` steps in every run, in parallel.
+    pub fn advance(&mut self, max_steps: usize) {
+        use rayon::prelude::*;
+        let runs = &mut self.runs;
+        match &self.pool {
+            Some(p) => p.install(|| runs.par_iter_mut().for_each(|r| r.advance(max_steps))),
+            None => runs.par_iter_mut().for_each(|r| r.advance(max_steps)),
+        }
+    }
+
+    /// The trajectories, in the order of the systems.
+    pub fn finish(self) -> Vec<Trajectory> {
+        self.runs.into_iter().map(Run::finish).collect()
+    }
+
+    /// Take every step at once.
+    pub fn run(mut self) -> Vec<Trajectory> {
+        self.advance(usize::MAX);
+        self.finish()
+    }
+}
+
 /// SM2 outputs: the force of the cable on the suspension point (3) NED [N] and the
 /// suspension point (3) NED [m].
 impl Simulate for Sm2System {
@@ -371,6 +453,43 @@ mod tests {
         assert_eq!(whole.outputs.len(), 6 * (1000 / 7));
         assert_eq!(whole.t[0], 1.0 + 7.0 * 0.005);
         assert!(whole.failure.is_none() && whole.steps_done == 1000);
+    }
+
+    #[test]
+    fn a_batch_is_bit_identical_to_separate_runs() {
+        let steps = Steps {
+            t0: 0.5,
+            dt: 0.005,
+            n_steps: 600,
+            sample_every: 40,
+        };
+        let speeds = [4.0, 5.0, 6.0, 7.5, 9.0];
+        let mk = |v: f64| {
+            let mut s = sm2(6);
+            s.path = PointPath::Linear {
+                r0: V3::new(0.0, 0.0, -50.0),
+                v: V3::new(v, 0.3 * v, 0.0),
+                t0: 0.0,
+            };
+            s
+        };
+        let x0 = hanging(&sm2(6));
+        let alone: Vec<_> = speeds
+            .iter()
+            .map(|&v| Run::new(mk(v), &x0, steps).unwrap().run())
+            .collect();
+        for threads in [0, 1, 2, 3] {
+            let x0s = vec![x0.as_slice(); speeds.len()];
+            let systems = speeds.iter().map(|&v| mk(v)).collect();
+            let mut b = Batch::new(systems, &x0s, steps, threads).unwrap();
+            assert!(b.threads() >= 1);
+            while !b.finished() {
+                b.advance(170);
+            }
+            assert_eq!(b.finish(), alone, "threads = {threads}");
+        }
+        let two = vec![x0.as_slice(); 2];
+        assert!(Batch::new(vec![mk(1.0)], &two, steps, 0).is_err());
     }
 
     #[test]

@@ -18,7 +18,7 @@ use helitow_core::heli::model::{
 };
 use helitow_core::heli::tables::{Airfoil, Table1};
 use helitow_core::math::V3;
-use helitow_core::sim::{self, heli_diagnostics, Run, Simulate, Sm1};
+use helitow_core::sim::{self, heli_diagnostics, Batch, Run, Simulate, Sm1};
 use helitow_core::sm2::{sm2_rhs, Sm2Input, Sm2Params, Sm2System};
 use helitow_core::states::{self, Layout};
 use helitow_core::PointPath;
@@ -179,6 +179,38 @@ fn run<S: Simulate + Send>(
     trajectory(py, r.finish())
 }
 
+/// [`run`] for a batch: every run advanced `chunk` steps at a time, in parallel with the GIL
+/// released, Ctrl-C checked between chunks.
+fn run_batch<S: Simulate + Send>(
+    py: Python<'_>,
+    systems: Vec<S>,
+    x0: In2,
+    steps: &Steps,
+    threads: usize,
+) -> PyResult<Vec<Trajectory>> {
+    let x0 = x0.as_array();
+    let rows: Vec<Vec<f64>> = x0.rows().into_iter().map(|r| r.to_vec()).collect();
+    let x0s: Vec<&[f64]> = match rows.len() {
+        1 => vec![rows[0].as_slice(); systems.len()],
+        k if k == systems.len() => rows.iter().map(Vec::as_slice).collect(),
+        k => return Err(err(format!("x0 must have 1 or {} rows, got {k}", systems.len()))),
+    };
+    let mut b = Batch::new(systems, &x0s, steps.0, threads).map_err(err)?;
+    while !b.finished() {
+        py.detach(|| b.advance(CHUNK_TOW));
+        py.check_signals()?;
+    }
+    b.finish().into_iter().map(|tr| trajectory(py, tr)).collect()
+}
+
+/// Rayon's worker count for `threads` (0: the global pool, `RAYON_NUM_THREADS` or the
+/// number of cores).
+#[pyfunction]
+#[pyo3(signature = (threads=0))]
+fn parallel_threads(threads: usize) -> usize {
+    sim::pool_threads(threads)
+}
+
 fn config(json: &str) -> PyResult<CoreConfig> {
     CoreConfig::from_json(json).map_err(err)
 }
@@ -281,6 +313,33 @@ impl Sm2Model {
             last: Default::default(),
         };
         run(py, sys, x0, &steps, CHUNK_TOW, callback)
+    }
+
+    /// One forward simulation per path, all over the same schedule, in parallel (rayon) with
+    /// the GIL released: `x0` is (1 × n), shared, or (len(paths) × n). Each trajectory is
+    /// bit-identical to `simulate` with the same arguments. `threads`: 0 for rayon's global
+    /// pool (`RAYON_NUM_THREADS`, else the cores), else a pool of that many workers.
+    #[pyo3(signature = (x0, steps, paths, inputs, threads=0))]
+    fn simulate_batch(
+        &self,
+        py: Python<'_>,
+        x0: In2,
+        steps: PyRef<'_, Steps>,
+        paths: Vec<PyRef<'_, Path>>,
+        inputs: PyRef<'_, Sm2Inputs>,
+        threads: usize,
+    ) -> PyResult<Vec<Trajectory>> {
+        let systems = paths
+            .iter()
+            .map(|p| Sm2System {
+                params: self.params.clone(),
+                path: p.0.clone(),
+                fluid: inputs.fluid,
+                theta_w: inputs.theta_w,
+                last: Default::default(),
+            })
+            .collect();
+        run_batch(py, systems, x0, &steps, threads)
     }
 
     /// The cable alone (N − 1 inner nodes, 6(N−1) states) with its ends prescribed, like
@@ -554,9 +613,10 @@ fn sm2_input_names() -> Vec<&'static str> {
 mod _core {
     #[pymodule_export]
     use super::{
-        cable_state_names, heli_control_names, heli_state_names, schema_roundtrip, sm2_input_names,
-        sonar_state_names, state_layout, state_names, CableEnds, CoupledInputs, CoupledModel,
-        Failure, HeliInputs, HeliModel, HeliParams, Path, Sm2Inputs, Sm2Model, Steps, Trajectory,
+        cable_state_names, heli_control_names, heli_state_names, parallel_threads,
+        schema_roundtrip, sm2_input_names, sonar_state_names, state_layout, state_names, CableEnds,
+        CoupledInputs, CoupledModel, Failure, HeliInputs, HeliModel, HeliParams, Path, Sm2Inputs,
+        Sm2Model, Steps, Trajectory,
     };
     use pyo3::prelude::*;
 
