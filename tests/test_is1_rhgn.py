@@ -12,7 +12,7 @@ from helitow.tow import stable_step
 SPEED, RADIUS, DURATION = 5.0, 250.0, 20.0  # the seed stops at t = 16.2 s here
 
 
-def _is1_alone(cfg, man, duration, with_u=False):
+def _is1_alone(cfg, man, duration, with_u=False, offset=(0.0, 0.0)):
     """IS1 alone (the method of ``[inverse] is1_method``) on SM2 from the tow trim, the
     sonar placed on the path: the sonar's horizontal error [m] at each δt (raises
     InverseError where IS1 fails)."""
@@ -20,7 +20,7 @@ def _is1_alone(cfg, man, duration, with_u=False):
     man = man.with_depth(tow.sonar_depth)
     cfg = cfg.replace(sonar={"wing_incidence": tow.wing_incidence})
     lay = helitow.sm2_layout(cfg.cable.n_elements)
-    shift = np.array([*man.start]) - tow.state[lay.sonar_position][:2]
+    shift = np.array([*man.start]) - tow.state[lay.sonar_position][:2] + np.array(offset)
     rj = tow.nodes[0].copy()
     rj[:2] += shift
     st = Is1State(t=0.0, xs=lay.translate(tow.state, shift), rj=rj,
@@ -156,3 +156,20 @@ def test_is1_at_the_stable_step_agrees_with_a_fine_step(cfg):
     e_c, u_c = _is1_alone(coarse, man, 3.0, with_u=True)
     assert np.max(np.abs(u_f - u_c)) * cfg.inverse.settle_is1 < 1e-3 * cfg.inverse.tol_is1
     assert np.max(np.abs(e_f - e_c)) < 1e-4
+
+
+def test_a_coarse_sensitivity_converges_to_the_full_answer_within_tolerance(cfg):
+    """Gauss-Newton with the sensitivity of a 6-element cable (is1_jac_elements) on the
+    12-element model: the residual is the full model's, so the flown sonar agrees with the
+    full-sensitivity one within a fraction of the IS1 tolerance (the predicted sonar change
+    it converges on). The applied velocities differ more (up to 0.1 m/s in this transient:
+    the iterations stop on different sides of the tolerance). The tow starts 1 m beside
+    the path, so that IS1 has to iterate."""
+    man = maneuvers.turn90(speed=10.0, radius=150.0)
+    full = cfg.replace(cable={"n_elements": 12}, inverse={"is1_max_step": 0.01})
+    coarse = full.replace(inverse={"is1_jac_elements": 6})
+    e_f, u_f = _is1_alone(full, man, 3.0, with_u=True, offset=(0.0, 1.0))
+    e_c, u_c = _is1_alone(coarse, man, 3.0, with_u=True, offset=(0.0, 1.0))
+    assert np.max(np.abs(u_f[:, 1])) > 0.05  # IS1 steers J across toward the path
+    assert np.max(np.abs(e_f - e_c)) < 0.25 * cfg.inverse.tol_is1, np.abs(e_f - e_c).max()
+    assert not np.array_equal(u_f, u_c)  # the sensitivity did change
