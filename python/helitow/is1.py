@@ -504,7 +504,7 @@ class Is1:
         opt = config.inverse
         self.config, self.maneuver, self.opt = config, maneuver, opt
         self.model = sm2_model(config)
-        self.dt_sm2 = is1_step_size(config, maneuver.speed) if dt_sm2 is None else dt_sm2
+        self.dt_sm2 = is1_step_size(config, maneuver.max_speed) if dt_sm2 is None else dt_sm2
         self.taus = np.asarray(opt.is1_targets, float)
         if (np.any(np.abs(self.taus / opt.dt - np.round(self.taus / opt.dt)) > 1e-9)
                 or abs(self.taus.max() - opt.settle_is1) > 1e-9):
@@ -590,7 +590,7 @@ class Is1Rhgn:
 
     def __init__(self, config: Config, maneuver: Maneuver, dt_sm2: float | None = None):
         self.config, self.maneuver, self.opt = config, maneuver, config.inverse
-        self.models = is1_models(config, maneuver.speed, dt_sm2)
+        self.models = is1_models(config, maneuver.max_speed, dt_sm2)
         self.model, self.dt_sm2 = self.models.model, self.models.dt
         self.memo = RhgnMemo()
 
