@@ -264,6 +264,23 @@ pub fn blade_aero<A: SectionAero + ?Sized>(
     airfoil: &A,
 ) -> BladeAero {
     let f = BladeFrame::new(psi, beta);
+    blade_aero_in(&f, beta, beta_dot, theta_root, nu, hub, rho, p, airfoil)
+}
+
+/// [`blade_aero`] with the blade frame `f` (of ψ and `beta`) already built.
+#[allow(clippy::too_many_arguments)]
+#[inline]
+pub fn blade_aero_in<A: SectionAero + ?Sized>(
+    f: &BladeFrame,
+    beta: f64,
+    beta_dot: f64,
+    theta_root: f64,
+    nu: &[f64; 3],
+    hub: &HubMotion,
+    rho: f64,
+    p: &MainRotorParams,
+    airfoil: &A,
+) -> BladeAero {
     let e = p.hinge_offset;
     let omr = p.tip_speed();
     let w_h = hub.w - V3::new(0.0, 0.0, p.omega); // hub frame (rotating, not flapping)
@@ -272,12 +289,18 @@ pub fn blade_aero<A: SectionAero + ?Sized>(
     let mut out = BladeAero::default();
     let hinge = f.e_r * e;
     let v_hinge = hub.v_air + w_h.cross(&hinge);
+    // the inflow's azimuthal part and the flap's cosine are the same at every station
+    // (sin ψ, cos ψ are e_t's components); ν0 is scaled by κ
+    let (sin_psi, cos_psi) = (f.e_t.x, f.e_t.y);
+    let nu_psi = nu[1] * sin_psi + nu[2] * cos_psi;
+    let nu0_k = nu[0] * p.induced_factor;
+    let cos_beta = beta.cos();
     for st in &p.stations {
-        let pos = hinge + f.e_rb * st.r_h; // from O
-        let v_sec = v_hinge + w_b.cross(&(f.e_rb * st.r_h));
-        let rbar = (e + st.r_h * beta.cos()) / p.radius;
-        let nu_k = [nu[0] * p.induced_factor, nu[1], nu[2]];
-        let induced = inflow_at(&nu_k, rbar, psi) * omr; // down, +z_S
+        let r_b = f.e_rb * st.r_h;
+        let pos = hinge + r_b; // from O
+        let v_sec = v_hinge + w_b.cross(&r_b);
+        let rbar = (e + st.r_h * cos_beta) / p.radius;
+        let induced = (nu0_k + nu_psi * rbar) * omr; // down, +z_S
         let v_rel = V3::new(-v_sec.x, -v_sec.y, induced - v_sec.z);
         let ut = -v_rel.dot(&f.e_t);
         let up = v_rel.dot(&f.e_p);
@@ -302,7 +325,7 @@ pub fn blade_aero<A: SectionAero + ?Sized>(
         let fr = k * cd * ur;
         let df = f.e_t * fx + f.e_p * fp + f.e_rb * fr;
         out.force += df;
-        out.m_hinge += (f.e_rb * st.r_h).cross(&df);
+        out.m_hinge += r_b.cross(&df);
         out.m_hub += pos.cross(&df);
     }
     out.m_flap = f.h.dot(&out.m_hinge);
@@ -336,25 +359,78 @@ pub fn blade_inertial(
     aero: &BladeAero,
     p: &MainRotorParams,
 ) -> BladeInertial {
-    let e_z = V3::new(0.0, 0.0, 1.0);
-    let w_h = w - e_z * p.omega;
-    let a_h = dw - w.cross(&e_z) * p.omega;
-    let w_b = w_h + f.h * beta_dot;
-    let a_b = a_h + f.h * beta_ddot + w_h.cross(&f.h) * beta_dot;
-    let hinge = f.e_r * p.hinge_offset;
-    let a_hinge = a_o + a_h.cross(&hinge) + w_h.cross(&w_h.cross(&hinge));
-    let wr = w_b.dot(&f.e_rb);
-    let flap_residual = p.i_beta * (f.h.dot(&a_b) + wr * w_b.dot(&f.e_p))
-        + p.s_beta * f.e_p.dot(&(a_hinge - g_s))
-        - aero.m_flap;
-    let force = aero.force + (g_s - a_hinge) * p.blade_mass
-        - (a_b.cross(&f.e_rb) + w_b.cross(&w_b.cross(&f.e_rb))) * p.s_beta;
-    let m_h = aero.m_hinge + f.e_rb.cross(&(g_s - a_hinge)) * p.s_beta
-        - (a_b - f.e_rb * a_b.dot(&f.e_rb) + f.e_rb.cross(&w_b) * wr) * p.i_beta;
-    BladeInertial {
-        force,
-        moment: hinge.cross(&force) + m_h,
-        flap_residual,
+    BladeKinematics::new(f, beta_dot, w, p).inertial(beta_ddot, dw, a_o, g_s, aero, p)
+}
+
+/// The parts of one blade's inertial loads that do not depend on the accelerations (for
+/// the shaft angular velocity ω_S and the flap rate β̇), built once per right-hand side
+/// and reused for every trial set of accelerations.
+#[derive(Debug, Clone, Copy)]
+pub struct BladeKinematics {
+    f: BladeFrame,
+    /// The hinge from O, e e_r.
+    hinge: V3,
+    /// ω_S × e_z Ω (the rotating frame's part of the hub angular acceleration).
+    w_x_ez: V3,
+    /// ω_h × h β̇ (of the blade angular acceleration).
+    wh_x_h: V3,
+    /// ω_h × (ω_h × hinge) (of the hinge acceleration).
+    wh_wh_hinge: V3,
+    /// (ω_b · e_rβ)(ω_b · e_p).
+    wr_wp: f64,
+    /// ω_b × (ω_b × e_rβ) and (e_rβ × ω_b)(ω_b · e_rβ).
+    wb_wb_erb: V3,
+    erb_x_wb: V3,
+}
+
+impl BladeKinematics {
+    #[inline]
+    pub fn new(f: &BladeFrame, beta_dot: f64, w: &V3, p: &MainRotorParams) -> Self {
+        let e_z = V3::new(0.0, 0.0, 1.0);
+        let w_h = w - e_z * p.omega;
+        let w_b = w_h + f.h * beta_dot;
+        let hinge = f.e_r * p.hinge_offset;
+        let wr = w_b.dot(&f.e_rb);
+        BladeKinematics {
+            f: *f,
+            hinge,
+            w_x_ez: w.cross(&e_z) * p.omega,
+            wh_x_h: w_h.cross(&f.h) * beta_dot,
+            wh_wh_hinge: w_h.cross(&w_h.cross(&hinge)),
+            wr_wp: wr * w_b.dot(&f.e_p),
+            wb_wb_erb: w_b.cross(&w_b.cross(&f.e_rb)),
+            erb_x_wb: f.e_rb.cross(&w_b) * wr,
+        }
+    }
+
+    /// The blade's hub loads and flap residual for a trial set of accelerations (see
+    /// [`blade_inertial`]).
+    #[inline]
+    pub fn inertial(
+        &self,
+        beta_ddot: f64,
+        dw: &V3,
+        a_o: &V3,
+        g_s: &V3,
+        aero: &BladeAero,
+        p: &MainRotorParams,
+    ) -> BladeInertial {
+        let f = &self.f;
+        let a_h = dw - self.w_x_ez;
+        let a_b = a_h + f.h * beta_ddot + self.wh_x_h;
+        let a_hinge = a_o + a_h.cross(&self.hinge) + self.wh_wh_hinge;
+        let flap_residual = p.i_beta * (f.h.dot(&a_b) + self.wr_wp)
+            + p.s_beta * f.e_p.dot(&(a_hinge - g_s))
+            - aero.m_flap;
+        let force = aero.force + (g_s - a_hinge) * p.blade_mass
+            - (a_b.cross(&f.e_rb) + self.wb_wb_erb) * p.s_beta;
+        let m_h = aero.m_hinge + f.e_rb.cross(&(g_s - a_hinge)) * p.s_beta
+            - (a_b - f.e_rb * a_b.dot(&f.e_rb) + self.erb_x_wb) * p.i_beta;
+        BladeInertial {
+            force,
+            moment: self.hinge.cross(&force) + m_h,
+            flap_residual,
+        }
     }
 }
 

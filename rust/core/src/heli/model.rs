@@ -17,7 +17,7 @@ use super::airframe::{
     airframe_loads, interference_skew, tail_rotor_air_velocity, AirframeInput, AirframeParams,
 };
 use super::main_rotor::{
-    blade_aero, blade_inertial, pitt_peters, BladeAero, BladeFrame, HubMotion, MainRotorParams,
+    blade_aero_in, pitt_peters, BladeAero, BladeFrame, BladeKinematics, HubMotion, MainRotorParams,
     SectionAero,
 };
 use super::tail_rotor::{tail_rotor, TailRotorParams};
@@ -164,8 +164,8 @@ pub fn heli_rhs<A: SectionAero>(
         if p.aero {
             let ph = psi_i + r.swashplate_phase;
             let pitch = theta0 - a1s * ph.cos() - b1s * ph.sin();
-            aero[i] = blade_aero(
-                psi_i,
+            aero[i] = blade_aero_in(
+                &frames[i],
                 beta,
                 x[I_BDOT + i],
                 pitch,
@@ -246,6 +246,8 @@ pub fn heli_rhs<A: SectionAero>(
     let iw = p.inertia * w;
     let wxiw = w.cross(&iw);
     let centripetal = w.cross(&w.cross(&r.hub));
+    let kin: [BladeKinematics; NB] =
+        std::array::from_fn(|i| BladeKinematics::new(&frames[i], x[I_BDOT + i], &w_s, r));
     let residual = |a: &[f64; 10]| -> ([f64; 10], V3, V3, V3) {
         let vd = V3::new(a[0], a[1], a[2]);
         let wd = V3::new(a[3], a[4], a[5]);
@@ -254,17 +256,7 @@ pub fn heli_rhs<A: SectionAero>(
         let (mut fs, mut ms) = (V3::zeros(), V3::zeros());
         let mut res = [0.0; 10];
         for i in 0..NB {
-            let bi = blade_inertial(
-                &frames[i],
-                x[I_BDOT + i],
-                a[6 + i],
-                &w_s,
-                &dw_s,
-                &a_o,
-                &g_s,
-                &aero[i],
-                r,
-            );
+            let bi = kin[i].inertial(a[6 + i], &dw_s, &a_o, &g_s, &aero[i], r);
             fs += bi.force;
             ms += bi.moment;
             res[6 + i] = bi.flap_residual;

@@ -272,8 +272,20 @@ impl Table2 {
     /// Bilinear value at (x, y), clamped to the grid.
     #[inline]
     pub fn eval(&self, x: f64, y: f64) -> f64 {
-        let bx = self.xa.bracket(x);
-        let by = self.ya.bracket(y);
+        self.eval_located(&self.locate(x, y))
+    }
+
+    /// Locate (x, y) once, to evaluate several tables on the same grid with
+    /// [`Table2::eval_located`].
+    #[inline]
+    pub fn locate(&self, x: f64, y: f64) -> (Bracket, Bracket) {
+        (self.xa.bracket(x), self.ya.bracket(y))
+    }
+
+    /// Bilinear value at a located point (of this table or one with the same breakpoints).
+    #[inline]
+    pub fn eval_located(&self, at: &(Bracket, Bracket)) -> f64 {
+        let (bx, by) = at;
         let ny = self.ya.x.len();
         let (i1, j1) = ((bx.i + 1).min(self.xa.x.len() - 1), (by.i + 1).min(ny - 1));
         let z = &self.z;
@@ -320,6 +332,8 @@ pub struct Airfoil {
     pub full: Table1,
     /// Width of the blend beyond the C81 edge [deg].
     pub blend_deg: f64,
+    /// The lift and drag tables have the same breakpoints: one location serves both.
+    same_grid: bool,
 }
 
 impl Airfoil {
@@ -333,11 +347,13 @@ impl Airfoil {
         if full.ncols() < 2 {
             return Err("Airfoil: the ±180° table needs columns CL, CD".into());
         }
+        let same_grid = lift.x() == drag.x() && lift.y() == drag.y();
         Ok(Self {
             lift,
             drag,
             full,
             blend_deg: 8.0,
+            same_grid,
         })
     }
 
@@ -367,6 +383,10 @@ impl Airfoil {
         let xs = self.lift.x();
         let (lo, hi) = (xs[0], xs[xs.len() - 1]);
         if (lo..=hi).contains(&a) {
+            if self.same_grid {
+                let at = self.lift.locate(a, mach);
+                return (self.lift.eval_located(&at), self.drag.eval_located(&at));
+            }
             return (self.lift.eval(a, mach), self.drag.eval(a, mach));
         }
         if a.is_nan() {
