@@ -27,6 +27,7 @@ At each step t_k → t_k + δt:
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import time
 from collections.abc import Callable
@@ -98,13 +99,18 @@ class Is2:
     """IS2 (seed §3.3): the controls such that SM1, loaded by the cable tension and flown
     for ΔT2, has at its end the commanded suspension-point velocity (eq. 3) and zero
     sideslip: Newton–Raphson on 4 × 4 with a finite-difference Jacobian, then Broyden
-    updates, the Jacobian rebuilt when an update stops converging."""
+    updates, the Jacobian rebuilt when an update stops converging.
+
+    Each residual integration also keeps SM1's state at δt, so the accepted controls'
+    step needs no integration of its own."""
 
     def __init__(self, config: Config, period: float):
         self.opt = config.inverse
         self.model = heli_model(config)
         self.dt_h = is2_step_size(self.opt, period)
         self.rjb = heli_params(config).suspension_point
+        self.n_settle = int(round(self.opt.settle_is2 / self.dt_h))
+        self.n_step = int(round(self.opt.dt / self.dt_h))
 
     def hook_velocity(self, xh: np.ndarray) -> np.ndarray:
         """Inertial velocity of the suspension point (NED [m/s]) of an SM1 state."""
@@ -117,33 +123,41 @@ class Is2:
                                   _core.HeliInputs(u, np.zeros(3), tension))
         return run.x_final, run.samples, run.failure
 
-    def _residual(self, st: Is2State, u, v_com, tension) -> np.ndarray:
-        xf, _, fail = self.fly(st.xh, u, tension, int(round(self.opt.settle_is2 / self.dt_h)))
+    def _residual(self, st: Is2State, u, v_com, tension):
+        """(residual, SM1's state at δt or None): the velocity error at the end of ΔT2 and
+        the sideslip (scaled by 10) of SM1 flown from ``st`` with controls ``u``."""
+        every = self.n_step if self.n_step <= self.n_settle else 0
+        xf, smp, fail = self.fly(st.xh, u, tension, self.n_settle, every)
         if fail is not None:
-            return np.full(4, np.nan)
+            return np.full(4, np.nan), None
         vj = self.hook_velocity(xf)
         speed = max(np.linalg.norm(xf[0:3]), 1.0)
-        return np.concatenate([vj - v_com, [xf[1] / speed * 10.0]])
+        x_dt = smp[0].copy() if every else None
+        return np.concatenate([vj - v_com, [xf[1] / speed * 10.0]]), x_dt
 
     def _jacobian(self, st: Is2State, u, r, v_com, tension) -> np.ndarray:
         jac = np.empty((4, 4))
         for j in range(4):
             uj = u.copy()
             uj[j] += 1e-4
-            jac[:, j] = (self._residual(st, uj, v_com, tension) - r) / 1e-4
+            jac[:, j] = (self._residual(st, uj, v_com, tension)[0] - r) / 1e-4
         return jac
+
+    def _converged(self, r: np.ndarray) -> bool:
+        return bool(np.all(np.isfinite(r)) and np.max(np.abs(r[:3])) < self.opt.tol_is2
+                    and abs(r[3]) < 1e-3)
 
     def step(self, st: Is2State, v_com: np.ndarray, tension: np.ndarray) -> Is2Step:
         """Solve for the controls from ``st``, then advance SM1 by δt. Raises
         :class:`InverseError` if the Newton iteration does not converge."""
         opt = self.opt
         u = st.uh.copy()
-        r = self._residual(st, u, v_com, tension)
+        r, x_dt = self._residual(st, u, v_com, tension)
         jac = st.jac if st.jac is not None else self._jacobian(st, u, r, v_com, tension)
-        evals = 1
+        evals = 1 if st.jac is not None else 5
         fresh = st.jac is None
         for _ in range(opt.max_iter_is2):
-            if np.all(np.isfinite(r)) and np.max(np.abs(r[:3])) < opt.tol_is2 and abs(r[3]) < 1e-3:
+            if self._converged(r):
                 break
             try:
                 du = np.linalg.solve(jac, -r)
@@ -152,12 +166,12 @@ class Is2:
             big = np.max(np.abs(du))
             if big > 0.05:
                 du *= 0.05 / big
-            rn = self._residual(st, u + du, v_com, tension)
+            rn, xn = self._residual(st, u + du, v_com, tension)
             evals += 1
             if not np.all(np.isfinite(rn)) or np.linalg.norm(rn) > np.linalg.norm(r):
                 if fresh:
                     du *= 0.5
-                    rn = self._residual(st, u + du, v_com, tension)
+                    rn, xn = self._residual(st, u + du, v_com, tension)
                     evals += 1
                 else:
                     jac = self._jacobian(st, u, r, v_com, tension)
@@ -165,7 +179,7 @@ class Is2:
                     fresh = True
                     continue
             jac = jac + np.outer(rn - r - jac @ du, du) / (du @ du)
-            u, r = u + du, rn
+            u, r, x_dt = u + du, rn, xn
         else:
             raise InverseError(f"IS2 did not converge at t = {st.t:.1f} s (residual "
                                f"{np.abs(r).max():.2e} after {opt.max_iter_is2} iterations)",
@@ -173,12 +187,13 @@ class Is2:
                                hint="the commanded suspension-point velocity may need more "
                                "than the controls give (check the margins), or a larger "
                                "inverse.max_iter_is2 / settle_is2")
-        xh, _, fail = self.fly(st.xh, u, tension, int(round(opt.dt / self.dt_h)))
-        if fail is not None:
-            raise InverseError(f"IS2 at t = {st.t:.1f} s: SM1 diverged", step="IS2",
-                               hint="SM1 blew up with the controls found: the maneuver may "
-                               "demand more than the helicopter gives")
-        return Is2Step(u=u, xh=xh, jac=jac, evals=evals)
+        if x_dt is None:
+            x_dt, _, fail = self.fly(st.xh, u, tension, self.n_step)
+            if fail is not None:
+                raise InverseError(f"IS2 at t = {st.t:.1f} s: SM1 diverged", step="IS2",
+                                   hint="SM1 blew up with the controls found: the maneuver "
+                                   "may demand more than the helicopter gives")
+        return Is2Step(u=u, xh=x_dt, jac=jac, evals=evals)
 
 
 # ----------------------------------------------------------------------- the loops
@@ -371,7 +386,7 @@ class InverseSimulator:
         xc = self.x[self.layout.heli]
         xh[rigid] += b * (xc[rigid] - xh[rigid])
         xh[psi] = st.xh[psi] + b * wrap_pi(xc[psi] - st.xh[psi])
-        self.is2_state = Is2State(t=st.t, xh=xh, uh=st.uh, jac=st.jac)
+        self.is2_state = dataclasses.replace(st, xh=xh)
         return self.is2_state
 
     def _attitude_references(self, xh0: np.ndarray, u: np.ndarray, tension) -> np.ndarray:
