@@ -508,6 +508,23 @@ mod tests {
     }
 
     #[test]
+    fn one_location_serves_tables_on_the_same_grid() {
+        let af = sc1095();
+        assert!(af.same_grid);
+        for k in 0..=200 {
+            let a = -31.9 + 0.319 * k as f64;
+            for m in [0.0, 0.05, 0.33, 0.71, 1.0, 1.3] {
+                let at = af.lift.locate(a, m);
+                assert_eq!(af.lift.eval_located(&at), af.lift.eval(a, m));
+                assert_eq!(af.drag.eval_located(&at), af.drag.eval(a, m));
+                let (cl, cd) = af.cl_cd(a.to_radians(), m);
+                let ad = wrap_deg(a.to_radians().to_degrees());
+                assert_eq!((cl, cd), (af.lift.eval(ad, m), af.drag.eval(ad, m)));
+            }
+        }
+    }
+
+    #[test]
     fn wrap_deg_range() {
         for (a, w) in [
             (0.0, 0.0),
