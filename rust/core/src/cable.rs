@@ -226,31 +226,87 @@ fn node(x: &[f64], ends: &CableEnds, j: usize, n: usize) -> (V3, V3) {
 const LANES: usize = 8;
 
 /// Inputs of a block: nodes first − 1 … first − 1 + LANES (those past node N are padding),
-/// and per element its rest length ℓ0 [m] and 1/ℓ0 (all alike today).
+/// and per element its constants (all alike but the top element's under a winch).
 #[derive(Clone, Copy)]
 struct BlockIn {
     /// Node positions [m] and velocities [m/s], by component.
     r: [[f64; LANES + 1]; 3],
     v: [[f64; LANES + 1]; 3],
+    /// Rest length ℓ [m], 1/ℓ, and its rate ℓ̇ [m/s] (a winch's top element).
     l0: [f64; LANES],
     inv_l0: [f64; LANES],
+    rate: [f64; LANES],
+    /// Drag constants K = ½ρC_D d ℓ of water and air [kg/m].
+    k_w: [f64; LANES],
+    k_a: [f64; LANES],
+    /// The weight of the water and of the air the element's share of its nodes displaces
+    /// (half of each node's volume for a regular element) [N].
+    hb_w: [f64; LANES],
+    hb_a: [f64; LANES],
 }
 
-/// What the block loop needs besides the nodes.
+/// One element's constants in a [`BlockIn`].
+#[derive(Clone, Copy)]
+struct ElementConst {
+    l0: f64,
+    rate: f64,
+    k_w: f64,
+    k_a: f64,
+    hb_w: f64,
+    hb_a: f64,
+}
+
+impl ElementConst {
+    /// An element of rest length `l` and rate `rate` whose nodes get `vol` of displaced
+    /// volume from it.
+    fn new(p: &CableParams, env: &Env, l: f64, rate: f64, vol: f64) -> Self {
+        let k = 0.5 * p.drag_coefficient * p.diameter * l;
+        ElementConst {
+            l0: l,
+            rate,
+            k_w: env.rho_water * k,
+            k_a: env.rho_air * k,
+            hb_w: env.rho_water * vol * env.gravity,
+            hb_a: env.rho_air * vol * env.gravity,
+        }
+    }
+}
+
+impl BlockIn {
+    fn new(e: &ElementConst) -> Self {
+        BlockIn {
+            r: [[0.0; LANES + 1]; 3],
+            v: [[0.0; LANES + 1]; 3],
+            l0: [e.l0; LANES],
+            inv_l0: [1.0 / e.l0; LANES],
+            rate: [e.rate; LANES],
+            k_w: [e.k_w; LANES],
+            k_a: [e.k_a; LANES],
+            hb_w: [e.hb_w; LANES],
+            hb_a: [e.hb_a; LANES],
+        }
+    }
+
+    fn set(&mut self, k: usize, e: &ElementConst) {
+        self.l0[k] = e.l0;
+        self.inv_l0[k] = 1.0 / e.l0;
+        self.rate[k] = e.rate;
+        self.k_w[k] = e.k_w;
+        self.k_a[k] = e.k_a;
+        self.hb_w[k] = e.hb_w;
+        self.hb_a[k] = e.hb_a;
+    }
+}
+
+/// What the block loop needs besides the nodes and the elements.
 #[derive(Clone, Copy)]
 struct BlockConst {
     ea: f64,
     cvd: f64,
-    /// Drag constants K of water and air [kg/m]; `air` = 1 with air drag, else 0.
-    k_w: f64,
-    k_a: f64,
+    /// 1 with air drag, else 0.
     air: f64,
     current: V3,
     wind: V3,
-    /// Half the weight of the fluid an element's node share displaces, in water and in
-    /// air: ½ρV_n g [N].
-    hb_w: f64,
-    hb_a: f64,
 }
 
 /// Outputs of a block, per element.
@@ -315,7 +371,8 @@ fn block_forces(b: &BlockIn, c: &BlockConst, model: DragModel, o: &mut BlockOut)
         let len = d.norm();
         let q = d * (1.0 / len);
         let eps = (len - b.l0[k]) * b.inv_l0[k];
-        let eps_dot = (vb - va).dot(&q) * b.inv_l0[k];
+        // the material strain rate, (ḋ − (1 + ε) ℓ̇)/ℓ (ℓ̇ = 0 but for a winch's top element)
+        let eps_dot = ((vb - va).dot(&q) - len * b.rate[k] * b.inv_l0[k]) * b.inv_l0[k];
         let g = q * (c.ea * eps.max(0.0) + c.cvd * eps_dot); // pulls node i−1 towards i
                                                              // Fluid drag at the mid-point, weighted by the wet fraction of the element: the
                                                              // water's here (the air's part of an element across the surface in the scatter).
@@ -323,7 +380,7 @@ fn block_forces(b: &BlockIn, c: &BlockConst, model: DragModel, o: &mut BlockOut)
         let wet = wet_fraction(ra.z, rb.z);
         let in_water = wet > 0.0;
         let u = if in_water { c.current } else { c.wind };
-        let kf = if in_water { c.k_w } else { c.k_a };
+        let kf = if in_water { b.k_w[k] } else { b.k_a[k] };
         let w = if in_water { wet } else { c.air };
         let fh = element_drag(&(vm - u), &q, kf, model) * w;
         // Drag and buoyancy of the element in equal halves on its two nodes (seed §2.2).
@@ -335,7 +392,7 @@ fn block_forces(b: &BlockIn, c: &BlockConst, model: DragModel, o: &mut BlockOut)
             o.q[j][k] = q[j];
             o.vm[j][k] = vm[j];
         }
-        o.half_buoyancy[k] = wet * c.hb_w + (1.0 - wet) * c.hb_a;
+        o.half_buoyancy[k] = wet * b.hb_w[k] + (1.0 - wet) * b.hb_a[k];
         o.drag_power[k] = fh.dot(&vm);
         o.damping_power[k] = c.cvd * eps_dot * eps_dot * b.l0[k];
         o.wet[k] = wet;
@@ -370,6 +427,46 @@ fn block_forces_of(b: &BlockIn, c: &BlockConst, model: DragModel, o: &mut BlockO
     block_forces_model(b, c, model, o)
 }
 
+/// The top element (node 0 to node 1) when its rest length differs from the others' (a
+/// winch, [`crate::winch`]): its rest length ℓ_t [m] and its rate [m/s], and the lumped mass
+/// [kg] and displaced volume [m³] of node 1.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct TopElement {
+    pub rest_length: f64,
+    pub rest_rate: f64,
+    pub node_mass: f64,
+    pub node_volume: f64,
+}
+
+/// Rest length ℓ0 of the elements, lumped mass and volume of an inner node, and the top
+/// element. [`CableParams::lumping`] is the seed's uniform cable.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Lumping {
+    pub l0: f64,
+    pub node_mass: f64,
+    pub node_volume: f64,
+    pub top: TopElement,
+}
+
+impl CableParams {
+    /// The seed's lumping: N equal elements of ℓ0 = L0/N, the cable's mass m′L0 shared
+    /// equally by the N − 1 inner nodes.
+    pub fn lumping(&self) -> Lumping {
+        let (l0, node_mass, node_volume) = (self.l0(), self.node_mass(), self.node_volume());
+        Lumping {
+            l0,
+            node_mass,
+            node_volume,
+            top: TopElement {
+                rest_length: l0,
+                rest_rate: 0.0,
+                node_mass,
+                node_volume,
+            },
+        }
+    }
+}
+
 /// Cable right-hand side (seed eq. 1). `x`, `dx`: the 6(N−1) cable states. Returns the end
 /// loads. No allocation.
 pub fn cable_rhs(
@@ -380,49 +477,65 @@ pub fn cable_rhs(
     env: &Env,
     dx: &mut [f64],
 ) -> CableLoads {
+    cable_rhs_lumped(x, ends, fluid, p, env, &p.lumping(), dx)
+}
+
+/// [`cable_rhs`] with the lumping given (`p.n_elements` elements; `p.length` unused). The
+/// top element's strain rate is the material one, ε̇ = (ḋ − (1 + ε) ℓ̇_t)/ℓ_t.
+pub fn cable_rhs_lumped(
+    x: &[f64],
+    ends: &CableEnds,
+    fluid: &Fluid,
+    p: &CableParams,
+    env: &Env,
+    lp: &Lumping,
+    dx: &mut [f64],
+) -> CableLoads {
     let n = p.n_elements;
-    let l0 = p.l0();
-    let m = p.node_mass();
-    let vol = p.node_volume();
-    let cvd = p.damping;
-    let k_a = 0.5 * env.rho_air * p.drag_coefficient * p.diameter * l0;
+    let (m, m1) = (lp.node_mass, lp.top.node_mass);
     let c = BlockConst {
         ea: p.axial_stiffness,
-        cvd,
-        k_w: 0.5 * env.rho_water * p.drag_coefficient * p.diameter * l0,
-        k_a,
+        cvd: p.damping,
         air: if p.air_drag { 1.0 } else { 0.0 },
         current: fluid.current,
         wind: fluid.wind,
-        hb_w: 0.5 * env.rho_water * vol * env.gravity,
-        hb_a: 0.5 * env.rho_air * vol * env.gravity,
     };
+    // A regular element gives each of its nodes half a node's volume; the top element gives
+    // node 1 the rest of its volume (the suspension point takes no buoyancy).
+    let half = 0.5 * lp.node_volume;
+    let regular = ElementConst::new(p, env, lp.l0, 0.0, half);
+    let top = ElementConst::new(
+        p,
+        env,
+        lp.top.rest_length,
+        lp.top.rest_rate,
+        lp.top.node_volume - half,
+    );
     let x = &x[..6 * (n - 1)];
     let dx = &mut dx[..6 * (n - 1)];
 
     // Accelerations are accumulated as forces in the ṙ slots, positions' rates are velocities.
     // Weight here; buoyancy is added per element below (half of each adjacent element's
     // share, with its wet fraction), so that it is continuous across the sea surface.
-    for (dxj, xj) in dx.chunks_exact_mut(6).zip(x.chunks_exact(6)) {
+    for (j, (dxj, xj)) in dx.chunks_exact_mut(6).zip(x.chunks_exact(6)).enumerate() {
         dxj[0] = 0.0;
         dxj[1] = 0.0;
-        dxj[2] = m * env.gravity;
+        dxj[2] = if j == 0 { m1 } else { m } * env.gravity;
         dxj[3] = xj[0];
         dxj[4] = xj[1];
         dxj[5] = xj[2];
     }
 
     let mut loads = CableLoads::default();
-    let mut blk = BlockIn {
-        r: [[0.0; LANES + 1]; 3],
-        v: [[0.0; LANES + 1]; 3],
-        l0: [l0; LANES],
-        inv_l0: [1.0 / l0; LANES],
-    };
+    let mut blk = BlockIn::new(&regular);
+    blk.set(0, &top);
     let mut out = BlockOut::new();
     for first in (1..=n).step_by(LANES) {
         // Block of elements first … first + count − 1; element i joins nodes i − 1 and i.
         let count = LANES.min(n + 1 - first);
+        if first == 1 + LANES {
+            blk.set(0, &regular);
+        }
         for k in 0..=count {
             let (r, v) = node(x, ends, first - 1 + k, n);
             for j in 0..3 {
@@ -431,49 +544,66 @@ pub fn cable_rhs(
             }
         }
         block_forces_of(&blk, &c, p.drag_model, &mut out);
-        // Scatter, in element order; the end points (suspension point, sonar joint)
-        // receive the force only, no buoyancy.
-        for k in 0..count {
-            let i = first + k;
-            let col = |a: &[[f64; LANES]; 3]| V3::new(a[0][k], a[1][k], a[2][k]);
-            let (mut fa, mut fb) = (col(&out.fa), col(&out.fb));
-            let s = out.wet[k];
-            if s > 0.0 && s < 1.0 && p.air_drag {
-                let vm = col(&out.vm);
-                let air = element_drag(&(vm - fluid.wind), &col(&out.q), k_a, p.drag_model);
-                let air = air * (1.0 - s);
-                fa += air * 0.5;
-                fb += air * 0.5;
-                loads.drag_power += air.dot(&vm);
-            }
-            loads.drag_power += out.drag_power[k];
-            loads.damping_power -= out.damping_power[k];
-            let hb = out.half_buoyancy[k];
-            if i == 1 {
-                loads.top = fa;
-            } else {
-                let b = 6 * (i - 2);
-                dx[b] += fa.x;
-                dx[b + 1] += fa.y;
-                dx[b + 2] += fa.z - hb;
-            }
-            if i == n {
-                loads.bottom = fb;
-            } else {
-                let b = 6 * (i - 1);
-                dx[b] += fb.x;
-                dx[b + 1] += fb.y;
-                dx[b + 2] += fb.z - hb;
-            }
-        }
+        scatter(&blk, &out, first, count, n, fluid, p, &mut loads, dx);
     }
-    let inv_m = 1.0 / m;
-    for dxj in dx.chunks_exact_mut(6) {
-        dxj[0] *= inv_m;
-        dxj[1] *= inv_m;
-        dxj[2] *= inv_m;
+    let (inv_m, inv_m1) = (1.0 / m, 1.0 / m1);
+    for (j, dxj) in dx.chunks_exact_mut(6).enumerate() {
+        let inv = if j == 0 { inv_m1 } else { inv_m };
+        dxj[0] *= inv;
+        dxj[1] *= inv;
+        dxj[2] *= inv;
     }
     loads
+}
+
+/// Add a block's element forces onto the nodes, in element order; the end points
+/// (suspension point, sonar joint) receive the force only, no buoyancy. The air's part of
+/// an element across the surface is added here.
+#[allow(clippy::too_many_arguments)]
+fn scatter(
+    blk: &BlockIn,
+    out: &BlockOut,
+    first: usize,
+    count: usize,
+    n: usize,
+    fluid: &Fluid,
+    p: &CableParams,
+    loads: &mut CableLoads,
+    dx: &mut [f64],
+) {
+    for k in 0..count {
+        let i = first + k;
+        let col = |a: &[[f64; LANES]; 3]| V3::new(a[0][k], a[1][k], a[2][k]);
+        let (mut fa, mut fb) = (col(&out.fa), col(&out.fb));
+        let s = out.wet[k];
+        if s > 0.0 && s < 1.0 && p.air_drag {
+            let vm = col(&out.vm);
+            let air = element_drag(&(vm - fluid.wind), &col(&out.q), blk.k_a[k], p.drag_model);
+            let air = air * (1.0 - s);
+            fa += air * 0.5;
+            fb += air * 0.5;
+            loads.drag_power += air.dot(&vm);
+        }
+        loads.drag_power += out.drag_power[k];
+        loads.damping_power -= out.damping_power[k];
+        let hb = out.half_buoyancy[k];
+        if i == 1 {
+            loads.top = fa;
+        } else {
+            let b = 6 * (i - 2);
+            dx[b] += fa.x;
+            dx[b + 1] += fa.y;
+            dx[b + 2] += fa.z - hb;
+        }
+        if i == n {
+            loads.bottom = fb;
+        } else {
+            let b = 6 * (i - 1);
+            dx[b] += fb.x;
+            dx[b + 1] += fb.y;
+            dx[b + 2] += fb.z - hb;
+        }
+    }
 }
 
 /// Mechanical energy of the cable's inner nodes [J]: kinetic + elastic + gravity − buoyancy.
@@ -623,12 +753,26 @@ mod tests {
 
     #[test]
     fn block_forces_are_the_same_bits_on_every_instruction_set() {
-        let mut b = BlockIn {
-            r: [[0.0; LANES + 1]; 3],
-            v: [[0.0; LANES + 1]; 3],
-            l0: [30.0; LANES],
-            inv_l0: [1.0 / 30.0; LANES],
-        };
+        let mut b = BlockIn::new(&ElementConst {
+            l0: 30.0,
+            rate: 0.0,
+            k_w: 18.0,
+            k_a: 0.02,
+            hb_w: 2.0,
+            hb_a: 0.002,
+        });
+        // a winch's top element in lane 0
+        b.set(
+            0,
+            &ElementConst {
+                l0: 41.0,
+                rate: 0.7,
+                k_w: 24.6,
+                k_a: 0.03,
+                hb_w: 2.5,
+                hb_a: 0.003,
+            },
+        );
         for k in 0..=LANES {
             let t = k as f64;
             b.r[0][k] = -29.9 * t + (0.7 * t).sin();
@@ -641,13 +785,9 @@ mod tests {
         let c = BlockConst {
             ea: 3.4e6,
             cvd: 900.0,
-            k_w: 18.0,
-            k_a: 0.02,
             air: 1.0,
             current: V3::new(0.3, -0.2, 0.0),
             wind: V3::new(-4.0, 2.0, 0.0),
-            hb_w: 2.0,
-            hb_a: 0.002,
         };
         for model in [DragModel::Normal, DragModel::AblowSchechter] {
             let (mut o1, mut o2) = (BlockOut::new(), BlockOut::new());
