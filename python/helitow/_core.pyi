@@ -121,13 +121,15 @@ class Sm2Model:
         (x_dot, force on the suspension point NED [N], force on the sonar joint NED [N])."""
     def simulate(
         self, x0: _F, steps: Steps, path: Path, inputs: Sm2Inputs,
-        callback: Callable[[float, float], object] | None = None,
+        callback: Callable[[float, float], object] | None = None, integrator: str = "rk4",
     ) -> Trajectory:
         """Forward simulation with the suspension point on ``path``; ``callback(t_done,
         t_total)`` between chunks. Outputs (n_s x 6): the force on the suspension point
-        NED [N], its position NED [m]."""
+        NED [N], its position NED [m]. ``integrator``: "rk4" or "imex" (ARS(2,3,2), the
+        cable's axial spring-damper and water drag linearly implicit)."""
     def simulate_batch(
         self, x0: _F, steps: Steps, paths: Sequence[Path], inputs: Sm2Inputs, threads: int = 0,
+        integrator: str = "rk4",
     ) -> list[Trajectory]:
         """One forward simulation per path over the same schedule, in parallel (rayon) with
         the GIL released: ``x0`` (1 x n) shared or (len(paths) x n). Each trajectory is

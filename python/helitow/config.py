@@ -294,7 +294,9 @@ class Inverse:
     cable elements (0: cable.n_elements; else a divisor of it), IS1's SM2 RK4 step at most
     is1_max_step [s] (0: simulation.dt; always below the stable step), and is1_threads
     rayon workers for the batched predictions (0: rayon's default, RAYON_NUM_THREADS or
-    the cores)."""
+    the cores); is1_integrator: the rhgn predictions' SM2 integrator, "rk4" (at the step
+    above) or "imex" (ARS(2,3,2), helitow_core::imex) at the largest step dividing dt
+    below is1_imex_step [s]."""
 
     dt: float = _f(">0", "s")
     settle_is1: float = _f(">0", "s")
@@ -330,6 +332,8 @@ class Inverse:
     is1_jac_elements: int = _f("int>=0<=1000")
     is1_max_step: float = _f(">=0", "s")
     is1_threads: int = _f("int>=0<=1024")
+    is1_integrator: str = _f("choice:rk4,imex")
+    is1_imex_step: float = _f(">0", "s")
 
 
 @dataclass(frozen=True)

@@ -124,7 +124,8 @@ class Is1Models:
     state) at RK4 step ``dt``, and ``jac`` at step ``jac_dt``, the model of the
     finite-difference sensitivity: the same, or the cable with ``[inverse]
     is1_jac_elements`` elements (every ``jac_stride``-th node of the full one). The
-    perturbed predictions run as one batch on ``threads`` rayon workers (0: rayon's pool)."""
+    perturbed predictions run as one batch on ``threads`` rayon workers (0: rayon's pool).
+    ``integrator``: SM2's integrator, "rk4" or "imex" (``[inverse] is1_integrator``)."""
 
     model: _core.Sm2Model
     dt: float
@@ -133,6 +134,7 @@ class Is1Models:
     jac_stride: int
     inputs: _core.Sm2Inputs
     threads: int
+    integrator: str = "rk4"
 
     @property
     def n_threads(self) -> int:
@@ -153,12 +155,15 @@ def is1_models(config: Config, speed: float, dt_sm2: float | None = None) -> Is1
     if nc > n or n % nc or nc < 2:
         raise ConfigError(f"inverse.is1_jac_elements = {opt.is1_jac_elements}: must be 0 or "
                           f"a divisor >= 2 of cable.n_elements = {n}")
-    model = sm2_model(config)
+    model, integ = sm2_model(config), opt.is1_integrator
+    if integ == "imex" and dt_sm2 is None:
+        dt = opt.dt / math.ceil(opt.dt / opt.is1_imex_step - 1e-9)
     if nc == n:
-        return Is1Models(model, dt, model, dt, 1, inputs, opt.is1_threads)
+        return Is1Models(model, dt, model, dt, 1, inputs, opt.is1_threads, integ)
     coarse = config.replace(cable={"n_elements": nc})
-    return Is1Models(model, dt, sm2_model(coarse), is1_step_size(coarse, speed), n // nc,
-                     inputs, opt.is1_threads)
+    jac_dt = dt if integ == "imex" else is1_step_size(coarse, speed)
+    return Is1Models(model, dt, sm2_model(coarse), jac_dt, n // nc, inputs, opt.is1_threads,
+                     integ)
 
 
 def _coarse_state(xs: np.ndarray, n: int, stride: int) -> np.ndarray:
@@ -247,7 +252,9 @@ class _Horizon:
     def predict(self, pf):
         """(sonar xy (m, 2), samples, outputs) of the full model along the flat knot
         values pf, or Nones if the prediction diverged."""
-        run = self.mods.model.simulate(self.xs, self.steps, self._path(pf), self.mods.inputs)
+        mods = self.mods
+        run = mods.model.simulate(self.xs, self.steps, self._path(pf), mods.inputs,
+                                  integrator=mods.integrator)
         self.memo.n_pred += 1
         if run.failure is not None:
             return None, None, None
@@ -261,7 +268,7 @@ class _Horizon:
                             else (mods.model, self.xs, self.steps))
         self.memo.n_pred += len(pfs)
         return model.simulate_batch(x0[None, :], steps, [self._path(q) for q in pfs],
-                                    mods.inputs, mods.threads)
+                                    mods.inputs, mods.threads, mods.integrator)
 
     def perturbed(self, pf, sign=1.0, cols=None):
         fd = self.opt.is1_fd_step

@@ -12,6 +12,7 @@ pub mod config;
 pub mod coupled;
 pub mod fixture;
 pub mod heli;
+pub mod imex;
 pub mod math;
 pub mod path;
 pub mod rk4;

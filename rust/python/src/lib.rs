@@ -17,6 +17,7 @@ use helitow_core::heli::model::{
     N_STATES as HELI_N_STATES,
 };
 use helitow_core::heli::tables::{Airfoil, Table1};
+use helitow_core::imex::{ImexBatch, ImexRun};
 use helitow_core::math::V3;
 use helitow_core::sim::{self, heli_diagnostics, Batch, Run, Simulate, Sm1};
 use helitow_core::sm2::{sm2_rhs, Sm2Input, Sm2Params, Sm2System};
@@ -158,17 +159,52 @@ fn trajectory(py: Python<'_>, tr: sim::Trajectory) -> PyResult<Trajectory> {
     })
 }
 
+/// A run the binding drives in chunks: the core's RK4 [`Run`] or SM2's [`ImexRun`].
+trait Chunked: Send {
+    fn finished(&self) -> bool;
+    fn advance(&mut self, max_steps: usize);
+    fn progress(&self) -> (f64, f64);
+    fn finish(self) -> sim::Trajectory;
+}
+
+impl<S: Simulate + Send> Chunked for Run<S> {
+    fn finished(&self) -> bool {
+        Run::finished(self)
+    }
+    fn advance(&mut self, max_steps: usize) {
+        Run::advance(self, max_steps)
+    }
+    fn progress(&self) -> (f64, f64) {
+        Run::progress(self)
+    }
+    fn finish(self) -> sim::Trajectory {
+        Run::finish(self)
+    }
+}
+
+impl Chunked for ImexRun {
+    fn finished(&self) -> bool {
+        ImexRun::finished(self)
+    }
+    fn advance(&mut self, max_steps: usize) {
+        ImexRun::advance(self, max_steps)
+    }
+    fn progress(&self) -> (f64, f64) {
+        ImexRun::progress(self)
+    }
+    fn finish(self) -> sim::Trajectory {
+        ImexRun::finish(self)
+    }
+}
+
 /// The one loop of the binding: the core's runner in chunks of `chunk` steps with the GIL
 /// released, Ctrl-C checked and `callback(t_done, t_total)` called between chunks.
-fn run<S: Simulate + Send>(
+fn drive<R: Chunked>(
     py: Python<'_>,
-    sys: S,
-    x0: In1,
-    steps: &Steps,
+    mut r: R,
     chunk: usize,
     callback: Option<&Bound<'_, PyAny>>,
 ) -> PyResult<Trajectory> {
-    let mut r = Run::new(sys, x0.as_slice()?, steps.0).map_err(err)?;
     while !r.finished() {
         py.detach(|| r.advance(chunk));
         py.check_signals()?;
@@ -177,6 +213,28 @@ fn run<S: Simulate + Send>(
         }
     }
     trajectory(py, r.finish())
+}
+
+/// [`drive`] with the core's RK4 runner.
+fn run<S: Simulate + Send>(
+    py: Python<'_>,
+    sys: S,
+    x0: In1,
+    steps: &Steps,
+    chunk: usize,
+    callback: Option<&Bound<'_, PyAny>>,
+) -> PyResult<Trajectory> {
+    drive(py, Run::new(sys, x0.as_slice()?, steps.0).map_err(err)?, chunk, callback)
+}
+
+/// The initial states of a batch: `x0` (1 × n) shared by the `n_runs`, or one row each.
+fn batch_rows(x0: &In2, n_runs: usize) -> PyResult<Vec<Vec<f64>>> {
+    let rows: Vec<Vec<f64>> = x0.as_array().rows().into_iter().map(|r| r.to_vec()).collect();
+    match rows.len() {
+        1 => Ok(vec![rows[0].clone(); n_runs]),
+        k if k == n_runs => Ok(rows),
+        k => Err(err(format!("x0 must have 1 or {n_runs} rows, got {k}"))),
+    }
 }
 
 /// [`run`] for a batch: every run advanced `chunk` steps at a time, in parallel with the GIL
@@ -188,19 +246,41 @@ fn run_batch<S: Simulate + Send>(
     steps: &Steps,
     threads: usize,
 ) -> PyResult<Vec<Trajectory>> {
-    let x0 = x0.as_array();
-    let rows: Vec<Vec<f64>> = x0.rows().into_iter().map(|r| r.to_vec()).collect();
-    let x0s: Vec<&[f64]> = match rows.len() {
-        1 => vec![rows[0].as_slice(); systems.len()],
-        k if k == systems.len() => rows.iter().map(Vec::as_slice).collect(),
-        k => return Err(err(format!("x0 must have 1 or {} rows, got {k}", systems.len()))),
-    };
+    let rows = batch_rows(&x0, systems.len())?;
+    let x0s: Vec<&[f64]> = rows.iter().map(Vec::as_slice).collect();
     let mut b = Batch::new(systems, &x0s, steps.0, threads).map_err(err)?;
     while !b.finished() {
         py.detach(|| b.advance(CHUNK_TOW));
         py.check_signals()?;
     }
     b.finish().into_iter().map(|tr| trajectory(py, tr)).collect()
+}
+
+/// [`run_batch`] with SM2's IMEX runner.
+fn run_batch_imex(
+    py: Python<'_>,
+    systems: Vec<Sm2System>,
+    x0: In2,
+    steps: &Steps,
+    threads: usize,
+) -> PyResult<Vec<Trajectory>> {
+    let rows = batch_rows(&x0, systems.len())?;
+    let x0s: Vec<&[f64]> = rows.iter().map(Vec::as_slice).collect();
+    let mut b = ImexBatch::new(systems, &x0s, steps.0, threads).map_err(err)?;
+    while !b.finished() {
+        py.detach(|| b.advance(CHUNK_TOW));
+        py.check_signals()?;
+    }
+    b.finish().into_iter().map(|tr| trajectory(py, tr)).collect()
+}
+
+/// SM2's integrator by name: false for "rk4", true for "imex".
+fn imex_integrator(integrator: &str) -> PyResult<bool> {
+    match integrator {
+        "rk4" => Ok(false),
+        "imex" => Ok(true),
+        o => Err(err(format!("integrator must be 'rk4' or 'imex', got {o:?}"))),
+    }
 }
 
 /// Rayon's worker count for `threads` (0: the global pool, `RAYON_NUM_THREADS` or the
@@ -294,8 +374,11 @@ impl Sm2Model {
     }
 
     /// Forward simulation with the suspension point on `path`. Outputs (n_s × 6): the
-    /// force on the suspension point NED [N], its position NED [m].
-    #[pyo3(signature = (x0, steps, path, inputs, callback=None))]
+    /// force on the suspension point NED [N], its position NED [m]. `integrator`: "rk4"
+    /// (classical RK4) or "imex" (ARS(2,3,2), the cable's axial spring–damper and water
+    /// drag linearly implicit: `helitow_core::imex`).
+    #[pyo3(signature = (x0, steps, path, inputs, callback=None, integrator="rk4"))]
+    #[allow(clippy::too_many_arguments)]
     fn simulate(
         &self,
         py: Python<'_>,
@@ -304,7 +387,9 @@ impl Sm2Model {
         path: PyRef<'_, Path>,
         inputs: PyRef<'_, Sm2Inputs>,
         callback: Option<&Bound<'_, PyAny>>,
+        integrator: &str,
     ) -> PyResult<Trajectory> {
+        let imex = imex_integrator(integrator)?;
         let sys = Sm2System {
             params: self.params.clone(),
             path: path.0.clone(),
@@ -312,6 +397,10 @@ impl Sm2Model {
             theta_w: inputs.theta_w,
             last: Default::default(),
         };
+        if imex {
+            let r = ImexRun::new(sys, x0.as_slice()?, steps.0).map_err(err)?;
+            return drive(py, r, CHUNK_TOW, callback);
+        }
         run(py, sys, x0, &steps, CHUNK_TOW, callback)
     }
 
@@ -319,7 +408,9 @@ impl Sm2Model {
     /// the GIL released: `x0` is (1 × n), shared, or (len(paths) × n). Each trajectory is
     /// bit-identical to `simulate` with the same arguments. `threads`: 0 for rayon's global
     /// pool (`RAYON_NUM_THREADS`, else the cores), else a pool of that many workers.
-    #[pyo3(signature = (x0, steps, paths, inputs, threads=0))]
+    /// `integrator`: as in `simulate`.
+    #[pyo3(signature = (x0, steps, paths, inputs, threads=0, integrator="rk4"))]
+    #[allow(clippy::too_many_arguments)]
     fn simulate_batch(
         &self,
         py: Python<'_>,
@@ -328,7 +419,9 @@ impl Sm2Model {
         paths: Vec<PyRef<'_, Path>>,
         inputs: PyRef<'_, Sm2Inputs>,
         threads: usize,
+        integrator: &str,
     ) -> PyResult<Vec<Trajectory>> {
+        let imex = imex_integrator(integrator)?;
         let systems = paths
             .iter()
             .map(|p| Sm2System {
@@ -339,6 +432,9 @@ impl Sm2Model {
                 last: Default::default(),
             })
             .collect();
+        if imex {
+            return run_batch_imex(py, systems, x0, &steps, threads);
+        }
         run_batch(py, systems, x0, &steps, threads)
     }
 

@@ -1,0 +1,430 @@
+//! IMEX Runge–Kutta for SM2: the cable's stiff axial spring–damper implicit, everything
+//! else explicit, so that the step is set by the slow dynamics (cable shape, sonar), not
+//! by the axial mode ω_n = 2(N/L0)√(EA/m′) that bounds RK4 (cost per step O(N)).
+//!
+//! Method: ARS(2,3,2) of Ascher, Ruuth & Spiteri (Appl. Numer. Math. 25, 1997, §2.6):
+//! second order, its implicit part an L-stable, stiffly accurate SDIRK with γ = 1 − 1/√2,
+//! three explicit evaluations and two implicit stages with the same diagonal γ (one
+//! factorisation per step). Chosen over ARK3(2)4L[2]SA (third order, four explicit and
+//! three implicit stages) because IS1 needs millimetres over 12 s, which a second-order
+//! method at 20–40 ms gives, for fewer right-hand sides per step; and over a Rosenbrock-W
+//! method because its explicit part keeps the nonlinear drag, sonar and slack switch exact
+//! without their Jacobians.
+//!
+//! Splitting (exact, re-made every step from the state x_n at its start): with D_i, W_i the
+//! displacement and velocity of node i from x_n (nodes 0 and N, the suspension point and
+//! the sonar joint, from their prescribed or explicitly integrated motion),
+//!
+//!   f_I(Y):  m ẇ_i = Σ_e K_e (D_o − D_i) + C_e (W_o − W_i),   ṙ_i = W_i
+//!   f_E(Y) = f(Y) − f_I(Y)   (f: the full `sm2_rhs`)
+//!
+//! over the two elements e of node i (o: the element's other node), with the element
+//! matrices frozen at x_n: K_e = (EA/ℓ0) q qᵀ (taut elements only: the active set frozen)
+//! + (F_e/ℓ)(I − q qᵀ) (the geometric stiffness of the axial force F_e ≥ 0, so the string
+//! modes of a fine cable are implicit too), C_e = (C_vd/ℓ0) q qᵀ. f_I is affine in the
+//! inner nodes, so each implicit stage is one symmetric positive-definite block-tridiagonal
+//! solve (3×3 blocks, block Thomas without pivoting, O(N)). f_I(x_n) = 0, and f_I of a
+//! rigid translation is zero, so a steady tow is reproduced exactly (a fixed point of the
+//! map). The sonar rows of f_I are zero: its stage values are explicit, and the joint's
+//! motion enters the solve as known data.
+use crate::cable::{element_drag, DragModel};
+use crate::math::{put3, v3, M3, V3};
+use crate::rk4::first_non_finite;
+use crate::sim::{Failure, Simulate, Steps, Trajectory};
+use crate::sm2::Sm2System;
+use crate::sonar::joint_motion;
+use crate::OdeSystem;
+
+/// γ = 1 − 1/√2, the SDIRK diagonal (L-stable, stiffly accurate).
+const GAMMA: f64 = 1.0 - std::f64::consts::FRAC_1_SQRT_2;
+/// δ = 1 − 1/(2γ), the explicit tableau's third row (δ, 1 − δ, 0).
+const DELTA: f64 = 1.0 - 1.0 / (2.0 * GAMMA);
+
+/// Motion of the two end nodes at a stage: positions and velocities [m, m/s].
+#[derive(Clone, Copy)]
+struct EndMotion {
+    r0: V3,
+    v0: V3,
+    rn: V3,
+    vn: V3,
+}
+
+fn end_motion(sys: &Sm2System, t: f64, x: &[f64]) -> EndMotion {
+    let (r0, v0) = sys.path.eval(t);
+    let (rn, vn, _) = joint_motion(&x[sys.params.cable.n_states()..], &sys.params.sonar);
+    EndMotion { r0, v0, rn, vn }
+}
+
+/// Wet fraction of an element with end depths `za`, `zb` (z down), as in the cable's
+/// right-hand side.
+fn wet_fraction(za: f64, zb: f64) -> f64 {
+    if za >= 0.0 && zb >= 0.0 {
+        1.0
+    } else if za <= 0.0 && zb <= 0.0 {
+        0.0
+    } else {
+        za.max(zb) / (za - zb).abs()
+    }
+}
+
+/// ∂f_h/∂v_r of [`element_drag`] by forward differences (step 1e-7 of the speed scale).
+fn drag_jacobian(vr: &V3, q: &V3, k: f64, model: DragModel) -> M3 {
+    let f0 = element_drag(vr, q, k, model);
+    let dv = 1e-7 * vr.norm().max(1e-3);
+    let mut j = M3::zeros();
+    for c in 0..3 {
+        let mut v = *vr;
+        v[c] += dv;
+        j.set_column(c, &((element_drag(&v, q, k, model) - f0) / dv));
+    }
+    j
+}
+
+/// The ARS(2,3,2) stepper for [`Sm2System`], owning its buffers (allocated in `new`).
+pub struct Ars232 {
+    /// Full right-hand sides at the three stages, the implicit part at stage 2, the stage.
+    f1: Vec<f64>,
+    f2: Vec<f64>,
+    f3: Vec<f64>,
+    fi2: Vec<f64>,
+    y: Vec<f64>,
+    /// Per element (N): hγ K_e, and with S_e = C_e + hγ K_e and E_e the quarter drag
+    /// Jacobian, the off-diagonal hγ (S_e + E_e) and diagonal hγ (S_e − E_e) parts.
+    hk: Vec<M3>,
+    ho: Vec<M3>,
+    hd: Vec<M3>,
+    /// Per inner node (N − 1): inverse of the eliminated diagonal block, and the forward
+    /// sweep's multiplier hγ S_i D′⁻¹_{i−1}.
+    dinv: Vec<M3>,
+    g: Vec<M3>,
+    /// Per node 0 … N: D̂ (as defined in `solve`), W; per inner node the right-hand side.
+    dh: Vec<V3>,
+    w: Vec<V3>,
+    rhs: Vec<V3>,
+}
+
+impl Ars232 {
+    /// Buffers for a cable of `n_elements` (≥ 2) and `n_states` SM2 states.
+    pub fn new(n_elements: usize, n_states: usize) -> Self {
+        let n = n_elements;
+        Ars232 {
+            f1: vec![0.0; n_states],
+            f2: vec![0.0; n_states],
+            f3: vec![0.0; n_states],
+            fi2: vec![0.0; n_states],
+            y: vec![0.0; n_states],
+            hk: vec![M3::zeros(); n],
+            ho: vec![M3::zeros(); n],
+            hd: vec![M3::zeros(); n],
+            dinv: vec![M3::zeros(); n - 1],
+            g: vec![M3::zeros(); n - 1],
+            dh: vec![V3::zeros(); n + 1],
+            w: vec![V3::zeros(); n + 1],
+            rhs: vec![V3::zeros(); n - 1],
+        }
+    }
+
+    /// Element matrices at x_n and the block-Thomas factorisation of A (see `solve`).
+    fn factor(&mut self, sys: &Sm2System, x: &[f64], ends: &EndMotion, hg: f64) {
+        let p = &sys.params.cable;
+        let n = p.n_elements;
+        let (l0, ea, cvd, m) = (p.l0(), p.axial_stiffness, p.damping, p.node_mass());
+        let k_w = 0.5 * sys.params.env.rho_water * p.drag_coefficient * p.diameter * l0;
+        let node = |j: usize| -> (V3, V3) {
+            if j == 0 {
+                (ends.r0, ends.v0)
+            } else if j == n {
+                (ends.rn, ends.vn)
+            } else {
+                (v3(x, 6 * (j - 1) + 3), v3(x, 6 * (j - 1)))
+            }
+        };
+        for e in 0..n {
+            let ((ra, va), (rb, vb)) = (node(e), node(e + 1));
+            let d = rb - ra;
+            let len = d.norm();
+            let q = d / len;
+            let qq = q * q.transpose();
+            let eps = (len - l0) / l0;
+            let eps_dot = (vb - va).dot(&q) / l0;
+            let taut = if eps > 0.0 { ea / l0 } else { 0.0 };
+            let force = (ea * eps.max(0.0) + cvd * eps_dot).max(0.0);
+            let k = qq * taut + (M3::identity() - qq) * (force / len);
+            let c = qq * (cvd / l0);
+            // the water drag's Jacobian in the mid-point velocity, a quarter on each
+            // (node, node) pair: ∂(½ f_h)/∂v_a = ¼ ∂f_h/∂v_m
+            let wet = wet_fraction(ra.z, rb.z);
+            let jd = if wet > 0.0 {
+                let vr = (va + vb) * 0.5 - sys.fluid.current;
+                drag_jacobian(&vr, &q, k_w, p.drag_model) * (0.25 * wet)
+            } else {
+                M3::zeros()
+            };
+            let s = (c + k * hg) * hg;
+            self.hk[e] = k * hg;
+            self.ho[e] = s + jd * hg;
+            self.hd[e] = s - jd * hg;
+        }
+        let mi = M3::identity() * m;
+        for i in 0..n - 1 {
+            // inner node i + 1, between elements i and i + 1
+            let mut a = mi + self.hd[i] + self.hd[i + 1];
+            if i > 0 {
+                let g = self.ho[i] * self.dinv[i - 1];
+                a -= g * self.ho[i];
+                self.g[i] = g;
+            }
+            self.dinv[i] = a.try_inverse().unwrap_or_else(|| M3::from_element(f64::NAN));
+        }
+    }
+
+    /// Solve the implicit stage Y = X̂ + hγ f_I(Y) in place in `self.y` (holding X̂, its
+    /// sonar rows already final) at time `ts`, the splitting's state x_n being `x` with end
+    /// motion `en`; with `keep`, f_I(Y) is written into `fi2`.
+    #[allow(clippy::too_many_arguments)]
+    fn solve(&mut self, sys: &Sm2System, ts: f64, x: &[f64], en: &EndMotion, hg: f64, keep: bool) {
+        let p = &sys.params.cable;
+        let n = p.n_elements;
+        let m = p.node_mass();
+        let es = end_motion(sys, ts, &self.y);
+        // End nodes: W given, D̂ = D − hγ W, so that K(D̂_o − D̂_i) + S(W_o − W_i) is the
+        // element force for every node (inner nodes: D = D̂ + hγ W).
+        let (w0, wn) = (es.v0 - en.v0, es.vn - en.vn);
+        self.w[0] = w0;
+        self.w[n] = wn;
+        self.dh[0] = es.r0 - en.r0 - w0 * hg;
+        self.dh[n] = es.rn - en.rn - wn * hg;
+        for j in 1..n {
+            let b = 6 * (j - 1) + 3;
+            self.dh[j] = v3(&self.y, b) - v3(x, b);
+        }
+        // right-hand sides m Ŵ + hγ Σ K (D̂_o − D̂_i) + hγ S W_end, and the forward sweep
+        for i in 1..n {
+            let b = 6 * (i - 1);
+            let wh = v3(&self.y, b) - v3(x, b);
+            let mut r = wh * m
+                + self.hk[i - 1] * (self.dh[i - 1] - self.dh[i])
+                + self.hk[i] * (self.dh[i + 1] - self.dh[i]);
+            if i == 1 {
+                r += self.ho[0] * w0;
+            }
+            if i == n - 1 {
+                r += self.ho[n - 1] * wn;
+            }
+            if i > 1 {
+                r += self.g[i - 1] * self.rhs[i - 2];
+            }
+            self.rhs[i - 1] = r;
+        }
+        // back substitution
+        for i in (1..n).rev() {
+            let mut r = self.rhs[i - 1];
+            if i < n - 1 {
+                r += self.ho[i] * self.w[i + 1];
+            }
+            self.w[i] = self.dinv[i - 1] * r;
+        }
+        for i in 1..n {
+            let b = 6 * (i - 1);
+            let wi = self.w[i];
+            let v = v3(x, b) + wi;
+            let r = v3(&self.y, b + 3) + wi * hg;
+            if keep {
+                let fv = (v - v3(&self.y, b)) / hg;
+                put3(&mut self.fi2, b, &fv);
+                put3(&mut self.fi2, b + 3, &wi);
+            }
+            put3(&mut self.y, b, &v);
+            put3(&mut self.y, b + 3, &r);
+        }
+    }
+
+    /// One ARS(2,3,2) step of size `h` from time `t`, in place. No allocation.
+    pub fn step(&mut self, sys: &mut Sm2System, t: f64, x: &mut [f64], h: f64) {
+        let hg = h * GAMMA;
+        let en = end_motion(sys, t, x);
+        self.factor(sys, x, &en, hg);
+        // stage 1: Y1 = x_n, f_I(Y1) = 0
+        sys.rhs(t, x, &mut self.f1);
+        // stage 2: X̂2 = x + hγ f_E(Y1)
+        for ((y, xi), f) in self.y.iter_mut().zip(x.iter()).zip(&self.f1) {
+            *y = xi + hg * f;
+        }
+        self.solve(sys, t + hg, x, &en, hg, true);
+        sys.rhs(t + hg, &self.y, &mut self.f2);
+        // stage 3: X̂3 = x + h[δ f_E1 + (1 − δ) f_E2 + (1 − γ) f_I2], f_E = f − f_I
+        for i in 0..x.len() {
+            self.y[i] = x[i]
+                + h * (DELTA * self.f1[i]
+                    + (1.0 - DELTA) * self.f2[i]
+                    + (DELTA - GAMMA) * self.fi2[i]);
+        }
+        self.solve(sys, t + h, x, &en, hg, false);
+        sys.rhs(t + h, &self.y, &mut self.f3);
+        // x_{n+1} = x + h[(1 − γ) f(Y2) + γ f(Y3)] (b = (0, 1 − γ, γ) for both tableaus)
+        for (i, xi) in x.iter_mut().enumerate() {
+            *xi += h * ((1.0 - GAMMA) * self.f2[i] + GAMMA * self.f3[i]);
+        }
+    }
+}
+
+/// A run of [`Sm2System`] with [`Ars232`]: the same schedule, samples, outputs and failure
+/// report as [`crate::sim::Run`] with RK4.
+pub struct ImexRun {
+    pub sys: Sm2System,
+    steps: Steps,
+    stepper: Ars232,
+    dx: Vec<f64>,
+    out: Vec<f64>,
+    traj: Trajectory,
+}
+
+impl ImexRun {
+    /// Check the state length and the step, and set up.
+    pub fn new(sys: Sm2System, x0: &[f64], steps: Steps) -> Result<Self, String> {
+        let n = sys.dim();
+        if x0.len() != n {
+            return Err(format!("the state must have {n} entries, got {}", x0.len()));
+        }
+        if !(steps.dt > 0.0 && steps.dt.is_finite() && steps.t0.is_finite()) {
+            return Err("dt must be positive and finite, t0 finite".into());
+        }
+        let n_out = sys.n_outputs();
+        let n_samples = steps.n_steps.checked_div(steps.sample_every).unwrap_or(0);
+        Ok(ImexRun {
+            stepper: Ars232::new(sys.params.cable.n_elements, n),
+            dx: vec![0.0; n],
+            out: vec![0.0; n_out],
+            traj: Trajectory {
+                t: Vec::with_capacity(n_samples),
+                samples: Vec::with_capacity(n_samples * n),
+                outputs: Vec::with_capacity(n_samples * n_out),
+                n_states: n,
+                n_outputs: n_out,
+                x: x0.to_vec(),
+                t_final: steps.t0,
+                steps_done: 0,
+                failure: None,
+            },
+            sys,
+            steps,
+        })
+    }
+
+    /// True when every step is taken or a state went non-finite.
+    pub fn finished(&self) -> bool {
+        self.traj.failure.is_some() || self.traj.steps_done >= self.steps.n_steps
+    }
+
+    /// (time integrated, time scheduled) [s].
+    pub fn progress(&self) -> (f64, f64) {
+        let dt = self.steps.dt;
+        (
+            self.traj.steps_done as f64 * dt,
+            self.steps.n_steps as f64 * dt,
+        )
+    }
+
+    /// Take up to `max_steps` steps.
+    pub fn advance(&mut self, max_steps: usize) {
+        let Steps {
+            t0,
+            dt,
+            n_steps,
+            sample_every,
+        } = self.steps;
+        let tr = &mut self.traj;
+        let end = n_steps.min(tr.steps_done + max_steps);
+        while tr.failure.is_none() && tr.steps_done < end {
+            let k = tr.steps_done;
+            self.stepper
+                .step(&mut self.sys, t0 + k as f64 * dt, &mut tr.x, dt);
+            let t = t0 + (k + 1) as f64 * dt;
+            tr.steps_done = k + 1;
+            tr.t_final = t;
+            if let Some(index) = first_non_finite(&tr.x) {
+                let (block, state) = self.sys.layout().name(index);
+                tr.failure = Some(Failure {
+                    t,
+                    step: k + 1,
+                    index,
+                    block,
+                    state,
+                });
+            } else if sample_every > 0 && (k + 1).is_multiple_of(sample_every) {
+                tr.t.push(t);
+                tr.samples.extend_from_slice(&tr.x);
+                self.sys.outputs(t, &tr.x, &mut self.dx, &mut self.out);
+                tr.outputs.extend_from_slice(&self.out);
+            }
+        }
+    }
+
+    /// The trajectory (of the steps taken so far).
+    pub fn finish(self) -> Trajectory {
+        self.traj
+    }
+
+    /// Take every step at once.
+    pub fn run(mut self) -> Trajectory {
+        self.advance(usize::MAX);
+        self.finish()
+    }
+}
+
+/// Independent [`ImexRun`]s advanced in parallel (rayon), like [`crate::sim::Batch`]: each
+/// trajectory bit-identical to its run alone.
+pub struct ImexBatch {
+    pub runs: Vec<ImexRun>,
+    pool: Option<rayon::ThreadPool>,
+}
+
+impl ImexBatch {
+    /// One run per (system, initial state), on `threads` workers (0: rayon's global pool).
+    pub fn new(
+        systems: Vec<Sm2System>,
+        x0s: &[&[f64]],
+        steps: Steps,
+        threads: usize,
+    ) -> Result<Self, String> {
+        if systems.len() != x0s.len() {
+            return Err(format!(
+                "{} systems but {} initial states",
+                systems.len(),
+                x0s.len()
+            ));
+        }
+        let runs = systems
+            .into_iter()
+            .zip(x0s)
+            .map(|(s, x0)| ImexRun::new(s, x0, steps))
+            .collect::<Result<Vec<_>, _>>()?;
+        let pool = if threads == 0 {
+            None
+        } else {
+            let p = rayon::ThreadPoolBuilder::new().num_threads(threads).build();
+            Some(p.map_err(|e| e.to_string())?)
+        };
+        Ok(ImexBatch { runs, pool })
+    }
+
+    /// True when every run is finished.
+    pub fn finished(&self) -> bool {
+        self.runs.iter().all(ImexRun::finished)
+    }
+
+    /// Take up to `max_steps` steps in every run, in parallel.
+    pub fn advance(&mut self, max_steps: usize) {
+        use rayon::prelude::*;
+        let runs = &mut self.runs;
+        match &self.pool {
+            Some(p) => p.install(|| runs.par_iter_mut().for_each(|r| r.advance(max_steps))),
+            None => runs.par_iter_mut().for_each(|r| r.advance(max_steps)),
+        }
+    }
+
+    /// The trajectories, in the order of the systems.
+    pub fn finish(self) -> Vec<Trajectory> {
+        self.runs.into_iter().map(ImexRun::finish).collect()
+    }
+}
