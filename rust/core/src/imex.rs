@@ -174,7 +174,9 @@ impl Ars232 {
                 a -= g * self.ho[i];
                 self.g[i] = g;
             }
-            self.dinv[i] = a.try_inverse().unwrap_or_else(|| M3::from_element(f64::NAN));
+            self.dinv[i] = a
+                .try_inverse()
+                .unwrap_or_else(|| M3::from_element(f64::NAN));
         }
     }
 
