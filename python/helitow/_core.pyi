@@ -136,7 +136,7 @@ class Sm2Model:
         """A safe RK4 step [s] with a winch at normal fluid speed ``speed`` [m/s]."""
     def simulate(
         self, x0: _F, steps: Steps, path: Path, inputs: Sm2Inputs,
-        callback: Callable[[float, float], object] | None = None, *,
+        callback: Callable[[float, float], object] | None = None, integrator: str = "rk4", *,
         length_rate: Schedule | None = None, theta_w: Schedule | None = None,
     ) -> Trajectory:
         """Forward simulation with the suspension point on ``path``; ``callback(t_done,
@@ -144,9 +144,12 @@ class Sm2Model:
         NED [N], its position NED [m]. With ``length_rate`` (the winch's pay-out rate
         [m/s]) or ``theta_w`` (wing incidence [rad]) schedules: 6(N_max - 1) + 12 states
         (``x0`` may be a state of the configured cable) and 4 more outputs: cable length
-        [m], active elements, theta_w [rad], pay-out rate [m/s]."""
+        [m], active elements, theta_w [rad], pay-out rate [m/s]. ``integrator``: "rk4" or
+        "imex" (ARS(2,3,2), the cable's axial spring-damper and water drag linearly
+        implicit; fixed-length cable only)."""
     def simulate_batch(
         self, x0: _F, steps: Steps, paths: Sequence[Path], inputs: Sm2Inputs, threads: int = 0,
+        integrator: str = "rk4",
     ) -> list[Trajectory]:
         """One forward simulation per path over the same schedule, in parallel (rayon) with
         the GIL released: ``x0`` (1 x n) shared or (len(paths) x n). Each trajectory is

@@ -17,6 +17,7 @@ use helitow_core::heli::model::{
     N_STATES as HELI_N_STATES,
 };
 use helitow_core::heli::tables::{Airfoil, Table1};
+use helitow_core::imex::{ImexBatch, ImexRun};
 use helitow_core::math::V3;
 use helitow_core::sim::{self, heli_diagnostics, Batch, Run, Simulate, Sm1};
 use helitow_core::sm2::{sm2_rhs, Sm2Input, Sm2Params, Sm2System};
@@ -222,17 +223,52 @@ fn trajectory(py: Python<'_>, tr: sim::Trajectory) -> PyResult<Trajectory> {
     })
 }
 
+/// A run the binding drives in chunks: the core's RK4 [`Run`] or SM2's [`ImexRun`].
+trait Chunked: Send {
+    fn finished(&self) -> bool;
+    fn advance(&mut self, max_steps: usize);
+    fn progress(&self) -> (f64, f64);
+    fn finish(self) -> sim::Trajectory;
+}
+
+impl<S: Simulate + Send> Chunked for Run<S> {
+    fn finished(&self) -> bool {
+        Run::finished(self)
+    }
+    fn advance(&mut self, max_steps: usize) {
+        Run::advance(self, max_steps)
+    }
+    fn progress(&self) -> (f64, f64) {
+        Run::progress(self)
+    }
+    fn finish(self) -> sim::Trajectory {
+        Run::finish(self)
+    }
+}
+
+impl Chunked for ImexRun {
+    fn finished(&self) -> bool {
+        ImexRun::finished(self)
+    }
+    fn advance(&mut self, max_steps: usize) {
+        ImexRun::advance(self, max_steps)
+    }
+    fn progress(&self) -> (f64, f64) {
+        ImexRun::progress(self)
+    }
+    fn finish(self) -> sim::Trajectory {
+        ImexRun::finish(self)
+    }
+}
+
 /// The one loop of the binding: the core's runner in chunks of `chunk` steps with the GIL
 /// released, Ctrl-C checked and `callback(t_done, t_total)` called between chunks.
-fn run<S: Simulate + Send>(
+fn drive<R: Chunked>(
     py: Python<'_>,
-    sys: S,
-    x0: &[f64],
-    steps: &Steps,
+    mut r: R,
     chunk: usize,
     callback: Option<&Bound<'_, PyAny>>,
 ) -> PyResult<Trajectory> {
-    let mut r = Run::new(sys, x0, steps.0).map_err(err)?;
     while !r.finished() {
         py.detach(|| r.advance(chunk));
         py.check_signals()?;
@@ -241,6 +277,28 @@ fn run<S: Simulate + Send>(
         }
     }
     trajectory(py, r.finish())
+}
+
+/// [`drive`] with the core's RK4 runner.
+fn run<S: Simulate + Send>(
+    py: Python<'_>,
+    sys: S,
+    x0: &[f64],
+    steps: &Steps,
+    chunk: usize,
+    callback: Option<&Bound<'_, PyAny>>,
+) -> PyResult<Trajectory> {
+    drive(py, Run::new(sys, x0, steps.0).map_err(err)?, chunk, callback)
+}
+
+/// The initial states of a batch: `x0` (1 × n) shared by the `n_runs`, or one row each.
+fn batch_rows(x0: &In2, n_runs: usize) -> PyResult<Vec<Vec<f64>>> {
+    let rows: Vec<Vec<f64>> = x0.as_array().rows().into_iter().map(|r| r.to_vec()).collect();
+    match rows.len() {
+        1 => Ok(vec![rows[0].clone(); n_runs]),
+        k if k == n_runs => Ok(rows),
+        k => Err(err(format!("x0 must have 1 or {n_runs} rows, got {k}"))),
+    }
 }
 
 /// [`run`] for a batch: every run advanced `chunk` steps at a time, in parallel with the GIL
@@ -252,19 +310,41 @@ fn run_batch<S: Simulate + Send>(
     steps: &Steps,
     threads: usize,
 ) -> PyResult<Vec<Trajectory>> {
-    let x0 = x0.as_array();
-    let rows: Vec<Vec<f64>> = x0.rows().into_iter().map(|r| r.to_vec()).collect();
-    let x0s: Vec<&[f64]> = match rows.len() {
-        1 => vec![rows[0].as_slice(); systems.len()],
-        k if k == systems.len() => rows.iter().map(Vec::as_slice).collect(),
-        k => return Err(err(format!("x0 must have 1 or {} rows, got {k}", systems.len()))),
-    };
+    let rows = batch_rows(&x0, systems.len())?;
+    let x0s: Vec<&[f64]> = rows.iter().map(Vec::as_slice).collect();
     let mut b = Batch::new(systems, &x0s, steps.0, threads).map_err(err)?;
     while !b.finished() {
         py.detach(|| b.advance(CHUNK_TOW));
         py.check_signals()?;
     }
     b.finish().into_iter().map(|tr| trajectory(py, tr)).collect()
+}
+
+/// [`run_batch`] with SM2's IMEX runner.
+fn run_batch_imex(
+    py: Python<'_>,
+    systems: Vec<Sm2System>,
+    x0: In2,
+    steps: &Steps,
+    threads: usize,
+) -> PyResult<Vec<Trajectory>> {
+    let rows = batch_rows(&x0, systems.len())?;
+    let x0s: Vec<&[f64]> = rows.iter().map(Vec::as_slice).collect();
+    let mut b = ImexBatch::new(systems, &x0s, steps.0, threads).map_err(err)?;
+    while !b.finished() {
+        py.detach(|| b.advance(CHUNK_TOW));
+        py.check_signals()?;
+    }
+    b.finish().into_iter().map(|tr| trajectory(py, tr)).collect()
+}
+
+/// SM2's integrator by name: false for "rk4", true for "imex".
+fn imex_integrator(integrator: &str) -> PyResult<bool> {
+    match integrator {
+        "rk4" => Ok(false),
+        "imex" => Ok(true),
+        o => Err(err(format!("integrator must be 'rk4' or 'imex', got {o:?}"))),
+    }
 }
 
 /// Rayon's worker count for `threads` (0: the global pool, `RAYON_NUM_THREADS` or the
@@ -377,8 +457,10 @@ impl Sm2Model {
     /// state has the winch's 6(N_max − 1) + 12 entries (`x0` may be a state of the
     /// configured cable: the extra nodes are parked at the suspension point; without a
     /// winch N_max = N) and 4 more outputs follow: the unstretched cable length [m], the
-    /// active elements, θ_w [rad], L̇ [m/s].
-    #[pyo3(signature = (x0, steps, path, inputs, callback=None, *, length_rate=None, theta_w=None))]
+    /// active elements, θ_w [rad], L̇ [m/s]. `integrator`: "rk4" (classical RK4) or "imex"
+    /// (ARS(2,3,2), the cable's axial spring–damper and water drag linearly implicit:
+    /// `helitow_core::imex`; not with a winch).
+    #[pyo3(signature = (x0, steps, path, inputs, callback=None, integrator="rk4", *, length_rate=None, theta_w=None))]
     #[allow(clippy::too_many_arguments)]
     fn simulate(
         &self,
@@ -388,14 +470,23 @@ impl Sm2Model {
         path: PyRef<'_, Path>,
         inputs: PyRef<'_, Sm2Inputs>,
         callback: Option<&Bound<'_, PyAny>>,
+        integrator: &str,
         length_rate: Option<PyRef<'_, Schedule>>,
         theta_w: Option<PyRef<'_, Schedule>>,
     ) -> PyResult<Trajectory> {
+        let imex = imex_integrator(integrator)?;
         let (params, path, fluid) = (self.params.clone(), path.0.clone(), inputs.fluid);
         if length_rate.is_none() && theta_w.is_none() {
             let theta_w = inputs.theta_w;
             let sys = Sm2System { params, path, fluid, theta_w, last: Default::default() };
+            if imex {
+                let r = ImexRun::new(sys, x0.as_slice()?, steps.0).map_err(err)?;
+                return drive(py, r, CHUNK_TOW, callback);
+            }
             return run(py, sys, x0.as_slice()?, &steps, CHUNK_TOW, callback);
+        }
+        if imex {
+            return Err(err("integrator 'imex' is for the fixed-length cable (no winch)"));
         }
         let winch = winch_cable(params.cable, &self.winch, length_rate.as_deref(), &steps.0)?;
         let theta_w = theta_w.map_or(winch::Schedule::constant(inputs.theta_w), |s| s.0.clone());
@@ -409,7 +500,9 @@ impl Sm2Model {
     /// the GIL released: `x0` is (1 × n), shared, or (len(paths) × n). Each trajectory is
     /// bit-identical to `simulate` with the same arguments. `threads`: 0 for rayon's global
     /// pool (`RAYON_NUM_THREADS`, else the cores), else a pool of that many workers.
-    #[pyo3(signature = (x0, steps, paths, inputs, threads=0))]
+    /// `integrator`: as in `simulate`.
+    #[pyo3(signature = (x0, steps, paths, inputs, threads=0, integrator="rk4"))]
+    #[allow(clippy::too_many_arguments)]
     fn simulate_batch(
         &self,
         py: Python<'_>,
@@ -418,7 +511,9 @@ impl Sm2Model {
         paths: Vec<PyRef<'_, Path>>,
         inputs: PyRef<'_, Sm2Inputs>,
         threads: usize,
+        integrator: &str,
     ) -> PyResult<Vec<Trajectory>> {
+        let imex = imex_integrator(integrator)?;
         let systems = paths
             .iter()
             .map(|p| Sm2System {
@@ -429,6 +524,9 @@ impl Sm2Model {
                 last: Default::default(),
             })
             .collect();
+        if imex {
+            return run_batch_imex(py, systems, x0, &steps, threads);
+        }
         run_batch(py, systems, x0, &steps, threads)
     }
 
