@@ -453,7 +453,8 @@ def simulate_tow(config: Config, x0, duration: float, *, velocity=None, start=No
               else np.asarray(start, float))
         point = _core.Path.linear(r0, v, t0)
     run = model.simulate(x0, _core.Steps(dt, n_steps, every, t0), point,
-                         _core.Sm2Inputs(cur, wind, tw), callback, **sched)
+                         _core.Sm2Inputs(cur, wind, tw), callback,
+                         length_rate=sched.get("length_rate"), theta_w=sched.get("theta_w"))
     samples, aux, fail = run.samples, run.outputs, run.failure
     t = t0 + dt * every * np.arange(1, samples.shape[0] + 1)
     names = sm2_state_names(n_out)
