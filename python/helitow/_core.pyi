@@ -13,11 +13,11 @@ import numpy as np
 from numpy.typing import NDArray
 
 __all__ = [
-    "cable_state_names", "heli_control_names", "heli_state_names", "schema_roundtrip",
-    "sm2_input_names", "sonar_state_names", "state_layout", "state_names", "CableEnds",
-    "CoupledInputs", "CoupledModel", "Failure", "HeliInputs", "HeliModel", "HeliParams",
-    "Path", "Schedule", "Sm2Inputs", "Sm2Model", "Steps", "Trajectory", "__version__",
-    "build_profile", "N_BLADES",
+    "cable_state_names", "heli_control_names", "heli_state_names", "parallel_threads",
+    "schema_roundtrip", "sm2_input_names", "sonar_state_names", "state_layout", "state_names",
+    "CableEnds", "CoupledInputs", "CoupledModel", "Failure", "HeliInputs", "HeliModel",
+    "HeliParams", "Path", "Schedule", "Sm2Inputs", "Sm2Model", "Steps", "Trajectory",
+    "__version__", "build_profile", "N_BLADES",
 ]
 
 __version__: str
@@ -136,7 +136,7 @@ class Sm2Model:
         """A safe RK4 step [s] with a winch at normal fluid speed ``speed`` [m/s]."""
     def simulate(
         self, x0: _F, steps: Steps, path: Path, inputs: Sm2Inputs,
-        callback: Callable[[float, float], object] | None = None, *,
+        callback: Callable[[float, float], object] | None = None, integrator: str = "rk4", *,
         length_rate: Schedule | None = None, theta_w: Schedule | None = None,
         length_start: float | None = None, n_active: int | None = None,
     ) -> Trajectory:
@@ -145,7 +145,17 @@ class Sm2Model:
         NED [N], its position NED [m]. With ``length_rate`` (the winch's pay-out rate
         [m/s]) or ``theta_w`` (wing incidence [rad]) schedules: 6(N_max - 1) + 12 states
         (``x0`` may be a state of the configured cable) and 4 more outputs: cable length
-        [m], active elements, theta_w [rad], pay-out rate [m/s]."""
+        [m], active elements, theta_w [rad], pay-out rate [m/s]. ``integrator``: "rk4" or
+        "imex" (ARS(2,3,2), the cable's axial spring-damper and water drag linearly
+        implicit; fixed-length cable only)."""
+    def simulate_batch(
+        self, x0: _F, steps: Steps, paths: Sequence[Path], inputs: Sm2Inputs, threads: int = 0,
+        integrator: str = "rk4",
+    ) -> list[Trajectory]:
+        """One forward simulation per path over the same schedule, in parallel (rayon) with
+        the GIL released: ``x0`` (1 x n) shared or (len(paths) x n). Each trajectory is
+        bit-identical to :meth:`simulate` with the same arguments. ``threads``: 0 for rayon's
+        global pool (``RAYON_NUM_THREADS``, else the cores), else that many workers."""
     def simulate_cable(self, x0: _F, steps: Steps, ends: CableEnds) -> Trajectory:
         """The cable alone (6(N-1) states) with its ends prescribed. Outputs (n_s x 6): the
         force of the cable on its top end and on its bottom end, NED [N]."""
@@ -250,5 +260,8 @@ def sonar_state_names() -> list[str]:
 def cable_state_names(n_elements: int) -> list[str]:
     """Names of the 6(N-1) cable states for N elements, in order."""
 
+def parallel_threads(threads: int = 0) -> int:
+    """Rayon's worker count for ``threads`` (0: the global pool, ``RAYON_NUM_THREADS`` or
+    the number of cores)."""
 def sm2_input_names() -> list[str]:
     """Names of the 13 SM2 inputs, in order."""

@@ -303,10 +303,16 @@ class Inverse:
     max(settle_is1, is1_horizon_factor L/V) capped at is1_horizon_max [s], is1_knots
     velocity knots, regularisation weights is1_smooth and is1_rate [s^2], Jacobian refresh
     is1_jac_every steps, finite-difference step is1_fd_step [m/s] and initial
-    Levenberg-Marquardt damping is1_lm_damping. depth_control: what tracks the maneuver's
-    depth profile ("none": the wing fixed at its trim incidence; "wing": the sonar's wing
-    incidence; "winch": the pay-out rate of the winch; "altitude": the helicopter's climb
-    rate), IS1's third knot channel, its depth residual weighted by is1_depth_weight."""
+    Levenberg-Marquardt damping is1_lm_damping; the sensitivity's SM2 with is1_jac_elements
+    cable elements (0: cable.n_elements; else a divisor of it), IS1's SM2 RK4 step at most
+    is1_max_step [s] (0: simulation.dt; always below the stable step), and is1_threads
+    rayon workers for the batched predictions (0: rayon's default, RAYON_NUM_THREADS or
+    the cores); is1_integrator: the rhgn predictions' SM2 integrator, "rk4" (at the step
+    above) or "imex" (ARS(2,3,2), helitow_core::imex) at the largest step dividing dt
+    below is1_imex_step [s]. depth_control: what tracks the maneuver's depth profile
+    ("none": the wing fixed at its trim incidence; "wing": the sonar's wing incidence;
+    "winch": the pay-out rate of the winch; "altitude": the helicopter's climb rate),
+    IS1's third knot channel, its depth residual weighted by is1_depth_weight."""
 
     dt: float = _f(">0", "s")
     settle_is1: float = _f(">0", "s")
@@ -339,6 +345,11 @@ class Inverse:
     is1_jac_every: int = _f("int>=1<=10000")
     is1_fd_step: float = _f(">0", "m/s")
     is1_lm_damping: float = _f(">0")
+    is1_jac_elements: int = _f("int>=0<=1000")
+    is1_max_step: float = _f(">=0", "s")
+    is1_threads: int = _f("int>=0<=1024")
+    is1_integrator: str = _f("choice:rk4,imex")
+    is1_imex_step: float = _f(">0", "s")
     # depth control (docs/depth-control.md): "none" (the wing fixed at its trim incidence,
     # the depth an outcome), "wing", "winch" or "altitude" (IS1's third pseudo-control)
     depth_control: str = _f("choice:none,wing,winch,altitude")
