@@ -26,7 +26,8 @@ third knot channel, the depth actuator, and depth rows in its cost.
   minimum within the actuator's limits (the clipped range and rate give the cost kinks,
   where the Gauss–Newton test of convergence never passes) and is flown: the depth error
   left is what the means can do, for the verdict to judge (``RhgnMemo.history`` records
-  each such step).
+  each such step); so is a plan still iterating after max_iter_is1 whose actuator reaches
+  a stop or its rate limit over the horizon.
 
 ``depth_control = "none"`` never comes here: the two-channel :class:`~helitow.is1.Is1Rhgn`
 is unchanged.
@@ -149,6 +150,16 @@ class DepthActuator:
                 p, r[j] = min(max(p, self.lo), self.hi), 0.0
             pos[j] = p
         return r, pos
+
+    def at_limit(self, vals: np.ndarray, travel: np.ndarray | None) -> bool:
+        """Whether the realised actuator reaches a stop (or, for winch and altitude, its
+        rate limit) somewhere over the horizon."""
+        tol = 1e-6 * max(abs(self.hi - self.lo), 1.0)
+        pos = vals if travel is None else travel
+        at = bool(np.any(pos <= self.lo + tol) or np.any(pos >= self.hi - tol))
+        if travel is not None:
+            at = at or bool(np.any(np.abs(vals) >= self.rate * (1 - 1e-6)))
+        return at
 
     def _braking(self, pos: float, r_prev: float, dt: float) -> tuple[float, float]:
         """The largest rates towards the stops from which the actuator still stops before
@@ -451,6 +462,12 @@ def _solve(pb: _Problem, p0: np.ndarray):
             memo.history.append((pb.t, "stalled", step_change))
             memo.jac = jac
             return pf, pred, it, cost
+    if pb.s.act.at_limit(*pred[3][2:]):
+        # out of iterations with the actuator at a stop or its rate over the horizon: the
+        # plan is flown (what the means can do; the verdict judges the depth error left)
+        memo.history.append((pb.t, "at its limit", step_change))
+        memo.jac = jac
+        return pf, pred, it, cost
     worst = float(np.max(np.linalg.norm((pred[0] - tgt) / pb.w, axis=1)))
     raise InverseError(
         f"IS1 (rhgn, depth) did not converge at t = {pb.t:.1f} s: after {it} iterations the "
