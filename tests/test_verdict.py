@@ -76,7 +76,11 @@ def _tightened(cfg, name, q):
     raise AssertionError(f"no case for {name}")
 
 
-@pytest.mark.parametrize("name", list(verdict.LIMIT_NAMES))
+#: the depth actuators' limits need their means chosen: tests/test_depth_control.py
+_DEPTH = {n for names in verdict.DEPTH_LIMITS.values() for n in names}
+
+
+@pytest.mark.parametrize("name", [n for n in verdict.LIMIT_NAMES if n not in _DEPTH])
 def test_each_limit_triggers_on_a_case_built_to_exceed_it(cfg, run, name):
     base = verdict.assess(run, cfg, _layout(cfg))
     assert base["violations"] == [], base["violations"]
@@ -130,7 +134,8 @@ def test_verdicts_are_the_four_outcomes(run):
     s = run.summary()
     assert s["verdict"] == "feasible" and s["violations"] == [] and s["failure"] is None
     assert {b["limit"] for b in s["limits"]} == set(verdict.LIMIT_NAMES) - {
-        "one_engine_inoperative"}  # off by default: a policy the planner switches on
+        "one_engine_inoperative"} - _DEPTH  # off by default: a policy the planner switches
+    # on; the depth actuators' limits only with their means
     assert s["limiting_factor"] in verdict.LIMIT_NAMES
     assert s["sonar_depth_error_max_m"] >= s["sonar_depth_error_rms_m"] >= 0.0
     c = s["controls"]

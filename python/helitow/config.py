@@ -309,7 +309,10 @@ class Inverse:
     rayon workers for the batched predictions (0: rayon's default, RAYON_NUM_THREADS or
     the cores); is1_integrator: the rhgn predictions' SM2 integrator, "rk4" (at the step
     above) or "imex" (ARS(2,3,2), helitow_core::imex) at the largest step dividing dt
-    below is1_imex_step [s]."""
+    below is1_imex_step [s]. depth_control: what tracks the maneuver's depth profile
+    ("none": the wing fixed at its trim incidence; "wing": the sonar's wing incidence;
+    "winch": the pay-out rate of the winch; "altitude": the helicopter's climb rate),
+    IS1's third knot channel, its depth residual weighted by is1_depth_weight."""
 
     dt: float = _f(">0", "s")
     settle_is1: float = _f(">0", "s")
@@ -347,6 +350,10 @@ class Inverse:
     is1_threads: int = _f("int>=0<=1024")
     is1_integrator: str = _f("choice:rk4,imex")
     is1_imex_step: float = _f(">0", "s")
+    # depth control (docs/depth-control.md): "none" (the wing fixed at its trim incidence,
+    # the depth an outcome), "wing", "winch" or "altitude" (IS1's third pseudo-control)
+    depth_control: str = _f("choice:none,wing,winch,altitude")
+    is1_depth_weight: float = _f(">0")
 
 
 @dataclass(frozen=True)
@@ -361,7 +368,9 @@ class MissionLimits:
     stay below one engine's power available (the margin to recover the load after an
     engine failure). disabled: names of limits switched off. never_exceed_speed [m/s]: the
     helicopter's Vne; the command line refuses speeds above it, and so does the loader for
-    flight.speed."""
+    flight.speed. The depth actuators (``[inverse] depth_control``): wing_incidence (min,
+    max) [rad] and wing_rate_max [rad/s] of the sonar's wing; climb_rate_max [m/s] and
+    hook_height_max [m] of the helicopter (the winch's are in ``[winch]``)."""
 
     control_rate: tuple[float, float, float, float] = _f("vec4>0", "rad/s")
     bank_max: float = _f("angle>0", "rad")
@@ -378,6 +387,10 @@ class MissionLimits:
     one_engine_inoperative: bool = _f("bool")
     disabled: tuple[str, ...] = _f("strlist")
     never_exceed_speed: float = _f(">0", "m/s")
+    wing_incidence: tuple[float, float] = _f("pair", "rad")
+    wing_rate_max: float = _f(">0", "rad/s")
+    climb_rate_max: float = _f(">0", "m/s")
+    hook_height_max: float = _f(">0", "m")
 
 
 _SUBSECTIONS = {"MainRotor": MainRotor, "TailRotor": TailRotor, "Airframe": Airframe,

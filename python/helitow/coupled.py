@@ -32,12 +32,16 @@ def coupled_state_names(n_elements: int) -> tuple[str, ...]:
     return coupled_layout(n_elements).names
 
 
-def coupled_step(config: Config, dt_is: float = 0.2, speed: float | None = None) -> float:
+def coupled_step(config: Config, dt_is: float = 0.2, speed: float | None = None, *,
+                 winch: bool = False) -> float:
     """The RK4 step of the coupled model [s]: the largest step that divides the inverse
     step ``dt_is`` into whole steps and is below both the rotor's step (T/36, one blade
-    passage T = 2π/(4Ω)) and the cable's stable step at ``speed``."""
+    passage T = 2π/(4Ω)) and the cable's stable step at ``speed`` (with a ``winch``, that
+    of its short top element: the core's winch step factor)."""
     speed = config.flight.speed if speed is None else speed
-    limit = min(_period(config) / 36.0, coupled_model(config).cable_stable_step(speed))
+    model = coupled_model(config)
+    cable = model.winch_stable_step(speed) if winch else model.cable_stable_step(speed)
+    limit = min(_period(config) / 36.0, cable)
     return dt_is / math.ceil(dt_is / limit - 1e-9)
 
 
@@ -62,13 +66,15 @@ def coupled_initial_state(config: Config, tow: TowTrim, heli: HeliTrim) -> np.nd
 
 
 def simulate_coupled(config: Config, x0, controls, duration: float, *, t0: float = 0.0,
-                     dt: float | None = None, gusts=None, sample_every: int = 0):
+                     dt: float | None = None, gusts=None, sample_every: int = 0,
+                     wing_incidence: float | None = None):
     """Integrate the coupled model with constant controls; ``gusts`` (n_steps, 3) NED gust
     at the helicopter, one per RK4 step, or None. Returns (x_final, samples, aux) with
     aux columns: cable force on the helicopter (3) NED [N], suspension point (3) [m],
     main- and tail-rotor power [W]. Raises SimulationError naming the time, block and
     state if it diverges. A ``dt`` above the stable step (``check_step``) raises
-    ConfigError."""
+    ConfigError. ``wing_incidence`` [rad]: the sonar's wing over this run (default
+    ``sonar.wing_incidence``; the inverse simulation's depth control by wing)."""
     model = coupled_model(config)
     if dt is None:
         dt = coupled_step(config)
@@ -79,7 +85,8 @@ def simulate_coupled(config: Config, x0, controls, duration: float, *, t0: float
     env = config.environment
     inputs = _core.CoupledInputs(np.ascontiguousarray(controls, dtype=float), g,
                                  np.asarray(env.current, float), np.asarray(env.wind, float),
-                                 config.sonar.wing_incidence)
+                                 config.sonar.wing_incidence if wing_incidence is None
+                                 else float(wing_incidence))
     run = model.simulate(np.ascontiguousarray(x0, dtype=float),
                          _core.Steps(dt, n, sample_every, t0), inputs)
     xf, smp, aux, fail = run.x_final, run.samples, run.outputs, run.failure
