@@ -2,7 +2,7 @@
 //! against RK4 at its stable step, and the sonar's position over a 12 s prediction (a
 //! steady tow at 8 m/s turning at 3 deg/s) against RK4 at a quarter of its stable step.
 //! `cargo run --release -p helitow-core --example imex_measure`
-use helitow_core::imex::ImexRun;
+use helitow_core::imex::imex_run;
 use helitow_core::math::{v3, V3};
 use helitow_core::sim::{Run, Steps, Trajectory};
 use helitow_core::{fixture, DragModel, Fluid, PointPath, Sm2Params, Sm2System};
@@ -118,12 +118,12 @@ fn main() {
         for h in [0.01, 0.02, 0.04, 0.05] {
             let t_im = time(&mut || {
                 for _ in 0..reps {
-                    ImexRun::new(system(n, path.clone()), &x0, steps(0.0, h, 12.0, 0.2))
+                    imex_run(system(n, path.clone()), &x0, steps(0.0, h, 12.0, 0.2))
                         .unwrap()
                         .run();
                 }
             }) / reps as f64;
-            let a = ImexRun::new(system(n, path.clone()), &x0, steps(0.0, h, 12.0, 0.2))
+            let a = imex_run(system(n, path.clone()), &x0, steps(0.0, h, 12.0, 0.2))
                 .unwrap()
                 .run();
             println!(

@@ -29,8 +29,7 @@
 //! motion enters the solve as known data.
 use crate::cable::{element_drag, DragModel};
 use crate::math::{put3, v3, M3, V3};
-use crate::rk4::first_non_finite;
-use crate::sim::{Failure, Simulate, Steps, Trajectory};
+use crate::sim::{Batch, Run, Stepper, Steps};
 use crate::sm2::Sm2System;
 use crate::sonar::joint_motion;
 use crate::OdeSystem;
@@ -270,163 +269,38 @@ impl Ars232 {
     }
 }
 
-/// A run of [`Sm2System`] with [`Ars232`]: the same schedule, samples, outputs and failure
-/// report as [`crate::sim::Run`] with RK4.
-pub struct ImexRun {
-    pub sys: Sm2System,
+impl Stepper<Sm2System> for Ars232 {
+    fn step(&mut self, sys: &mut Sm2System, t: f64, x: &mut [f64], dt: f64) {
+        Ars232::step(self, sys, t, x, dt)
+    }
+}
+
+/// A run of [`Sm2System`] with [`Ars232`]: the one runner ([`Run`]: the same schedule,
+/// samples, outputs and failure report as with RK4).
+pub type ImexRun = Run<Sm2System, Ars232>;
+
+/// Independent [`ImexRun`]s advanced in parallel ([`Batch`]): each trajectory bit-identical
+/// to its run alone.
+pub type ImexBatch = Batch<Sm2System, Ars232>;
+
+/// The IMEX stepper's buffers for `sys`.
+fn stepper(sys: &Sm2System) -> Ars232 {
+    Ars232::new(sys.params.cable.n_elements, sys.dim())
+}
+
+/// An [`ImexRun`] of `sys` from `x0` over `steps` (errors as [`Run::with_stepper`]).
+pub fn imex_run(sys: Sm2System, x0: &[f64], steps: Steps) -> Result<ImexRun, String> {
+    let st = stepper(&sys);
+    Run::with_stepper(sys, x0, steps, st)
+}
+
+/// An [`ImexBatch`]: one run per (system, initial state), on `threads` workers (0: rayon's
+/// global pool).
+pub fn imex_batch(
+    systems: Vec<Sm2System>,
+    x0s: &[&[f64]],
     steps: Steps,
-    stepper: Ars232,
-    dx: Vec<f64>,
-    out: Vec<f64>,
-    traj: Trajectory,
-}
-
-impl ImexRun {
-    /// Check the state length and the step, and set up.
-    pub fn new(sys: Sm2System, x0: &[f64], steps: Steps) -> Result<Self, String> {
-        let n = sys.dim();
-        if x0.len() != n {
-            return Err(format!("the state must have {n} entries, got {}", x0.len()));
-        }
-        if !(steps.dt > 0.0 && steps.dt.is_finite() && steps.t0.is_finite()) {
-            return Err("dt must be positive and finite, t0 finite".into());
-        }
-        let n_out = sys.n_outputs();
-        let n_samples = steps.n_steps.checked_div(steps.sample_every).unwrap_or(0);
-        Ok(ImexRun {
-            stepper: Ars232::new(sys.params.cable.n_elements, n),
-            dx: vec![0.0; n],
-            out: vec![0.0; n_out],
-            traj: Trajectory {
-                t: Vec::with_capacity(n_samples),
-                samples: Vec::with_capacity(n_samples * n),
-                outputs: Vec::with_capacity(n_samples * n_out),
-                n_states: n,
-                n_outputs: n_out,
-                x: x0.to_vec(),
-                t_final: steps.t0,
-                steps_done: 0,
-                failure: None,
-            },
-            sys,
-            steps,
-        })
-    }
-
-    /// True when every step is taken or a state went non-finite.
-    pub fn finished(&self) -> bool {
-        self.traj.failure.is_some() || self.traj.steps_done >= self.steps.n_steps
-    }
-
-    /// (time integrated, time scheduled) [s].
-    pub fn progress(&self) -> (f64, f64) {
-        let dt = self.steps.dt;
-        (
-            self.traj.steps_done as f64 * dt,
-            self.steps.n_steps as f64 * dt,
-        )
-    }
-
-    /// Take up to `max_steps` steps.
-    pub fn advance(&mut self, max_steps: usize) {
-        let Steps {
-            t0,
-            dt,
-            n_steps,
-            sample_every,
-        } = self.steps;
-        let tr = &mut self.traj;
-        let end = n_steps.min(tr.steps_done + max_steps);
-        while tr.failure.is_none() && tr.steps_done < end {
-            let k = tr.steps_done;
-            self.stepper
-                .step(&mut self.sys, t0 + k as f64 * dt, &mut tr.x, dt);
-            let t = t0 + (k + 1) as f64 * dt;
-            tr.steps_done = k + 1;
-            tr.t_final = t;
-            if let Some(index) = first_non_finite(&tr.x) {
-                let (block, state) = self.sys.layout().name(index);
-                tr.failure = Some(Failure {
-                    t,
-                    step: k + 1,
-                    index,
-                    block,
-                    state,
-                });
-            } else if sample_every > 0 && (k + 1).is_multiple_of(sample_every) {
-                tr.t.push(t);
-                tr.samples.extend_from_slice(&tr.x);
-                self.sys.outputs(t, &tr.x, &mut self.dx, &mut self.out);
-                tr.outputs.extend_from_slice(&self.out);
-            }
-        }
-    }
-
-    /// The trajectory (of the steps taken so far).
-    pub fn finish(self) -> Trajectory {
-        self.traj
-    }
-
-    /// Take every step at once.
-    pub fn run(mut self) -> Trajectory {
-        self.advance(usize::MAX);
-        self.finish()
-    }
-}
-
-/// Independent [`ImexRun`]s advanced in parallel (rayon), like [`crate::sim::Batch`]: each
-/// trajectory bit-identical to its run alone.
-pub struct ImexBatch {
-    pub runs: Vec<ImexRun>,
-    pool: Option<rayon::ThreadPool>,
-}
-
-impl ImexBatch {
-    /// One run per (system, initial state), on `threads` workers (0: rayon's global pool).
-    pub fn new(
-        systems: Vec<Sm2System>,
-        x0s: &[&[f64]],
-        steps: Steps,
-        threads: usize,
-    ) -> Result<Self, String> {
-        if systems.len() != x0s.len() {
-            return Err(format!(
-                "{} systems but {} initial states",
-                systems.len(),
-                x0s.len()
-            ));
-        }
-        let runs = systems
-            .into_iter()
-            .zip(x0s)
-            .map(|(s, x0)| ImexRun::new(s, x0, steps))
-            .collect::<Result<Vec<_>, _>>()?;
-        let pool = if threads == 0 {
-            None
-        } else {
-            let p = rayon::ThreadPoolBuilder::new().num_threads(threads).build();
-            Some(p.map_err(|e| e.to_string())?)
-        };
-        Ok(ImexBatch { runs, pool })
-    }
-
-    /// True when every run is finished.
-    pub fn finished(&self) -> bool {
-        self.runs.iter().all(ImexRun::finished)
-    }
-
-    /// Take up to `max_steps` steps in every run, in parallel.
-    pub fn advance(&mut self, max_steps: usize) {
-        use rayon::prelude::*;
-        let runs = &mut self.runs;
-        match &self.pool {
-            Some(p) => p.install(|| runs.par_iter_mut().for_each(|r| r.advance(max_steps))),
-            None => runs.par_iter_mut().for_each(|r| r.advance(max_steps)),
-        }
-    }
-
-    /// The trajectories, in the order of the systems.
-    pub fn finish(self) -> Vec<Trajectory> {
-        self.runs.into_iter().map(ImexRun::finish).collect()
-    }
+    threads: usize,
+) -> Result<ImexBatch, String> {
+    Batch::with_steppers(systems, x0s, steps, threads, stepper)
 }

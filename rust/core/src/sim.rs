@@ -86,19 +86,40 @@ pub struct Trajectory {
     pub failure: Option<Failure>,
 }
 
-/// A run in progress.
-pub struct Run<S: Simulate> {
+/// A one-step integrator of a system `S` (RK4 for every system; SM2 also has the IMEX
+/// [`crate::imex::Ars232`]).
+pub trait Stepper<S> {
+    /// One step of size `dt` from time `t`, in place.
+    fn step(&mut self, sys: &mut S, t: f64, x: &mut [f64], dt: f64);
+}
+
+impl<S: OdeSystem> Stepper<S> for Rk4 {
+    fn step(&mut self, sys: &mut S, t: f64, x: &mut [f64], dt: f64) {
+        Rk4::step(self, sys, t, x, dt)
+    }
+}
+
+/// A run in progress: the system `S` integrated by the stepper `I` (RK4 by default).
+pub struct Run<S: Simulate, I: Stepper<S> = Rk4> {
     pub sys: S,
     steps: Steps,
-    rk: Rk4,
+    rk: I,
     dx: Vec<f64>,
     out: Vec<f64>,
     traj: Trajectory,
 }
 
 impl<S: Simulate> Run<S> {
-    /// Check the state length and the step, and set up.
+    /// Check the state length and the step, and set up, with RK4.
     pub fn new(sys: S, x0: &[f64], steps: Steps) -> Result<Self, String> {
+        let rk = Rk4::new(sys.dim());
+        Run::with_stepper(sys, x0, steps, rk)
+    }
+}
+
+impl<S: Simulate, I: Stepper<S>> Run<S, I> {
+    /// Check the state length and the step, and set up, with the stepper `rk`.
+    pub fn with_stepper(sys: S, x0: &[f64], steps: Steps, rk: I) -> Result<Self, String> {
         let n = sys.dim();
         if x0.len() != n {
             return Err(format!("the state must have {n} entries, got {}", x0.len()));
@@ -109,7 +130,7 @@ impl<S: Simulate> Run<S> {
         let n_out = sys.n_outputs();
         let n_samples = steps.n_steps.checked_div(steps.sample_every).unwrap_or(0);
         Ok(Run {
-            rk: Rk4::new(n),
+            rk,
             dx: vec![0.0; n],
             out: vec![0.0; n_out],
             traj: Trajectory {
@@ -197,8 +218,8 @@ impl<S: Simulate> Run<S> {
 /// (rayon), e.g. the finite-difference copies of a prediction. Each run is exactly the
 /// [`Run`] it would be alone (same steps, same arithmetic), so the trajectories are
 /// bit-identical to separate runs, whatever the number of threads.
-pub struct Batch<S: Simulate + Send> {
-    pub runs: Vec<Run<S>>,
+pub struct Batch<S: Simulate + Send, I: Stepper<S> + Send = Rk4> {
+    pub runs: Vec<Run<S, I>>,
     pool: Option<rayon::ThreadPool>,
 }
 
@@ -213,12 +234,27 @@ pub fn pool_threads(threads: usize) -> usize {
 }
 
 impl<S: Simulate + Send> Batch<S> {
-    /// One run per (system, initial state), on `threads` workers (0: rayon's global pool).
+    /// One RK4 run per (system, initial state), on `threads` workers (0: rayon's global
+    /// pool).
     pub fn new(
         systems: Vec<S>,
         x0s: &[&[f64]],
         steps: Steps,
         threads: usize,
+    ) -> Result<Self, String> {
+        Batch::with_steppers(systems, x0s, steps, threads, |s| Rk4::new(s.dim()))
+    }
+}
+
+impl<S: Simulate + Send, I: Stepper<S> + Send> Batch<S, I> {
+    /// One run per (system, initial state), each with the stepper `stepper(&system)`, on
+    /// `threads` workers (0: rayon's global pool).
+    pub fn with_steppers(
+        systems: Vec<S>,
+        x0s: &[&[f64]],
+        steps: Steps,
+        threads: usize,
+        stepper: impl Fn(&S) -> I,
     ) -> Result<Self, String> {
         if systems.len() != x0s.len() {
             return Err(format!(
@@ -230,7 +266,10 @@ impl<S: Simulate + Send> Batch<S> {
         let runs = systems
             .into_iter()
             .zip(x0s)
-            .map(|(s, x0)| Run::new(s, x0, steps))
+            .map(|(s, x0)| {
+                let rk = stepper(&s);
+                Run::with_stepper(s, x0, steps, rk)
+            })
             .collect::<Result<Vec<_>, _>>()?;
         let pool = if threads == 0 {
             None

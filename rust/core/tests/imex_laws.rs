@@ -4,7 +4,7 @@
 mod common;
 
 use helitow_core::cable::{cable_energy, straight_line_state, CableEnds};
-use helitow_core::imex::{ImexBatch, ImexRun};
+use helitow_core::imex::{imex_batch, imex_run};
 use helitow_core::math::{v3, V3};
 use helitow_core::sim::{Run, Steps, Trajectory};
 use helitow_core::sonar::joint_motion;
@@ -59,9 +59,7 @@ fn steps(dt: f64, t_end: f64, sample: f64) -> Steps {
 }
 
 fn imex(sys: Sm2System, x0: &[f64], dt: f64, t_end: f64, sample: f64) -> Trajectory {
-    ImexRun::new(sys, x0, steps(dt, t_end, sample))
-        .unwrap()
-        .run()
+    imex_run(sys, x0, steps(dt, t_end, sample)).unwrap().run()
 }
 
 fn rk4(sys: Sm2System, x0: &[f64], dt: f64, t_end: f64, sample: f64) -> Trajectory {
@@ -209,7 +207,7 @@ fn energy_decreases_with_drag_off_and_damping_on() {
             x0[6 * j + 5] = 5.0 + (x0[6 * j + 5] - 5.0) * 1.003 / 1.002;
         }
         let x0c = x0.clone();
-        let tr = ImexRun::new(
+        let tr = imex_run(
             Sm2System {
                 params: sys.params.clone(),
                 path: sys.path.clone(),
@@ -279,11 +277,11 @@ fn an_imex_batch_is_bit_identical_to_separate_runs() {
     let st = steps(0.04, 4.0, 0.2);
     let alone: Vec<_> = speeds
         .iter()
-        .map(|&u| ImexRun::new(tow(6, u), &x0, st).unwrap().run())
+        .map(|&u| imex_run(tow(6, u), &x0, st).unwrap().run())
         .collect();
     for threads in [0, 1, 2] {
         let x0s = vec![x0.as_slice(); speeds.len()];
-        let mut b = ImexBatch::new(
+        let mut b = imex_batch(
             speeds.iter().map(|&u| tow(6, u)).collect(),
             &x0s,
             st,

@@ -17,9 +17,9 @@ use helitow_core::heli::model::{
     N_STATES as HELI_N_STATES,
 };
 use helitow_core::heli::tables::{Airfoil, Table1};
-use helitow_core::imex::{ImexBatch, ImexRun};
+use helitow_core::imex::{imex_batch, imex_run};
 use helitow_core::math::V3;
-use helitow_core::sim::{self, heli_diagnostics, Batch, Run, Simulate, Sm1};
+use helitow_core::sim::{self, heli_diagnostics, Batch, Run, Simulate, Sm1, Stepper};
 use helitow_core::sm2::{sm2_rhs, Sm2Input, Sm2Params, Sm2System};
 use helitow_core::states::{self, Layout};
 use helitow_core::winch::{self, embed_state, CoupledWinch, Sm2Winch, WinchCable, WinchLimits};
@@ -237,49 +237,11 @@ fn trajectory(py: Python<'_>, tr: sim::Trajectory) -> PyResult<Trajectory> {
     })
 }
 
-/// A run the binding drives in chunks: the core's RK4 [`Run`] or SM2's [`ImexRun`].
-trait Chunked: Send {
-    fn finished(&self) -> bool;
-    fn advance(&mut self, max_steps: usize);
-    fn progress(&self) -> (f64, f64);
-    fn finish(self) -> sim::Trajectory;
-}
-
-impl<S: Simulate + Send> Chunked for Run<S> {
-    fn finished(&self) -> bool {
-        Run::finished(self)
-    }
-    fn advance(&mut self, max_steps: usize) {
-        Run::advance(self, max_steps)
-    }
-    fn progress(&self) -> (f64, f64) {
-        Run::progress(self)
-    }
-    fn finish(self) -> sim::Trajectory {
-        Run::finish(self)
-    }
-}
-
-impl Chunked for ImexRun {
-    fn finished(&self) -> bool {
-        ImexRun::finished(self)
-    }
-    fn advance(&mut self, max_steps: usize) {
-        ImexRun::advance(self, max_steps)
-    }
-    fn progress(&self) -> (f64, f64) {
-        ImexRun::progress(self)
-    }
-    fn finish(self) -> sim::Trajectory {
-        ImexRun::finish(self)
-    }
-}
-
 /// The one loop of the binding: the core's runner in chunks of `chunk` steps with the GIL
 /// released, Ctrl-C checked and `callback(t_done, t_total)` called between chunks.
-fn drive<R: Chunked>(
+fn drive<S: Simulate + Send, I: Stepper<S> + Send>(
     py: Python<'_>,
-    mut r: R,
+    mut r: Run<S, I>,
     chunk: usize,
     callback: Option<&Bound<'_, PyAny>>,
 ) -> PyResult<Trajectory> {
@@ -316,35 +278,16 @@ fn batch_rows(x0: &In2, n_runs: usize) -> PyResult<Vec<Vec<f64>>> {
 }
 
 /// [`run`] for a batch: every run advanced `chunk` steps at a time, in parallel with the GIL
-/// released, Ctrl-C checked between chunks.
-fn run_batch<S: Simulate + Send>(
+/// released, Ctrl-C checked between chunks. `make` builds the batch from the initial states.
+fn run_batch<S: Simulate + Send, I: Stepper<S> + Send>(
     py: Python<'_>,
-    systems: Vec<S>,
+    n_runs: usize,
     x0: In2,
-    steps: &Steps,
-    threads: usize,
+    make: impl FnOnce(&[&[f64]]) -> Result<Batch<S, I>, String>,
 ) -> PyResult<Vec<Trajectory>> {
-    let rows = batch_rows(&x0, systems.len())?;
+    let rows = batch_rows(&x0, n_runs)?;
     let x0s: Vec<&[f64]> = rows.iter().map(Vec::as_slice).collect();
-    let mut b = Batch::new(systems, &x0s, steps.0, threads).map_err(err)?;
-    while !b.finished() {
-        py.detach(|| b.advance(CHUNK_TOW));
-        py.check_signals()?;
-    }
-    b.finish().into_iter().map(|tr| trajectory(py, tr)).collect()
-}
-
-/// [`run_batch`] with SM2's IMEX runner.
-fn run_batch_imex(
-    py: Python<'_>,
-    systems: Vec<Sm2System>,
-    x0: In2,
-    steps: &Steps,
-    threads: usize,
-) -> PyResult<Vec<Trajectory>> {
-    let rows = batch_rows(&x0, systems.len())?;
-    let x0s: Vec<&[f64]> = rows.iter().map(Vec::as_slice).collect();
-    let mut b = ImexBatch::new(systems, &x0s, steps.0, threads).map_err(err)?;
+    let mut b = make(&x0s).map_err(err)?;
     while !b.finished() {
         py.detach(|| b.advance(CHUNK_TOW));
         py.check_signals()?;
@@ -501,7 +444,7 @@ impl Sm2Model {
             let theta_w = inputs.theta_w;
             let sys = Sm2System { params, path, fluid, theta_w, last: Default::default() };
             if imex {
-                let r = ImexRun::new(sys, x0.as_slice()?, steps.0).map_err(err)?;
+                let r = imex_run(sys, x0.as_slice()?, steps.0).map_err(err)?;
                 return drive(py, r, CHUNK_TOW, callback);
             }
             return run(py, sys, x0.as_slice()?, &steps, CHUNK_TOW, callback);
@@ -545,11 +488,12 @@ impl Sm2Model {
                 theta_w: inputs.theta_w,
                 last: Default::default(),
             })
-            .collect();
+            .collect::<Vec<_>>();
+        let (n, st) = (systems.len(), steps.0);
         if imex {
-            return run_batch_imex(py, systems, x0, &steps, threads);
+            return run_batch(py, n, x0, |x0s| imex_batch(systems, x0s, st, threads));
         }
-        run_batch(py, systems, x0, &steps, threads)
+        run_batch(py, n, x0, |x0s| Batch::new(systems, x0s, st, threads))
     }
 
     /// The cable alone (N − 1 inner nodes, 6(N−1) states) with its ends prescribed, like
