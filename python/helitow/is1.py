@@ -175,29 +175,30 @@ def _coarse_state(xs: np.ndarray, n: int, stride: int) -> np.ndarray:
     return np.concatenate([nodes.reshape(-1), xs[6 * (n - 1):]])
 
 
-def _regularisation(opt, k: int, p_ref0: np.ndarray):
-    """The rows R and the residual function pf -> R pf - d of the regularisation
-    (flattened p: [p0a, p0c, p1a, p1c, ...])."""
-    npar = 2 * (k + 1)
+def regularisation(opt, k: int, p_ref0: np.ndarray, channels: int = 2):
+    """The rows R and the residual function pf -> R pf - d of the regularisation: the
+    smoothing (knot to knot) and the rate (the first knot against ``p_ref0``, the previous
+    plan's) terms on ``channels`` values per knot (flattened p: [p0a, p0c, p1a, p1c, ...];
+    a third channel: depth control's actuator)."""
+    c = channels
+    npar = c * (k + 1)
     rows = []
     if opt.is1_smooth > 0 and k >= 1:
-        d = np.zeros((2 * k, npar))
+        d = np.zeros((c * k, npar))
         for j in range(k):
-            for q in range(2):
-                d[2 * j + q, 2 * j + q] = -1.0
-                d[2 * j + q, 2 * (j + 1) + q] = 1.0
+            for q in range(c):
+                d[c * j + q, c * j + q] = -1.0
+                d[c * j + q, c * (j + 1) + q] = 1.0
         rows.append(math.sqrt(opt.is1_smooth) * d)
     if opt.is1_rate > 0:
-        r0 = np.zeros((2, npar))
-        r0[0, 0] = r0[1, 1] = 1.0
-        rows.append(math.sqrt(opt.is1_rate) * r0)
+        rows.append(math.sqrt(opt.is1_rate) * np.eye(c, npar))
     reg = np.vstack(rows) if rows else np.zeros((0, npar))
-    n_smooth = 2 * k if (opt.is1_smooth > 0 and k >= 1) else 0
+    n_smooth = c * k if (opt.is1_smooth > 0 and k >= 1) else 0
 
     def reg_res(pf):
         r = reg @ pf
         if opt.is1_rate > 0:
-            r[n_smooth:n_smooth + 2] -= math.sqrt(opt.is1_rate) * p_ref0
+            r[n_smooth:n_smooth + c] -= math.sqrt(opt.is1_rate) * p_ref0
         return r
 
     return reg, reg_res
@@ -348,7 +349,7 @@ def rhgn_step(model, t: float, xs: np.ndarray, rj: np.ndarray, cfg, man, opt, dt
         old = memo.p
         p0 = np.column_stack([np.interp(knots + dt, knots, old[:, 0]),
                               np.interp(knots + dt, knots, old[:, 1])])
-    reg, reg_res = _regularisation(opt, k, p0[0].copy())
+    reg, reg_res = regularisation(opt, k, p0[0].copy())
     pf = p0.reshape(-1).copy()
     jac = memo.jac
     need = jac is None or jac.shape != (2 * hz.m, hz.npar) or memo.jac_age >= opt.is1_jac_every

@@ -44,7 +44,7 @@ import helitow._core as _core
 
 from .config import Config
 from .errors import ConfigError, InverseError
-from .is1 import Is1State, Is1Step, RhgnMemo, _basis, is1_step_size, rhgn_horizon
+from .is1 import Is1State, Is1Step, RhgnMemo, _basis, is1_step_size, regularisation, rhgn_horizon
 from .maneuvers import Maneuver
 from .states import sm2_layout
 from .tow import sm2_model
@@ -362,38 +362,11 @@ class Is1Depth:
         return np.array([vals[1]]), np.array([vals[0], vals[1]])
 
 
-def _regularisation(opt, k: int, p_ref0: np.ndarray):
-    """Rows R and the residual pf -> R pf - d of the smoothing (knot to knot) and rate (the
-    first knot against the previous plan's) terms on the three channels."""
-    npar, rows, n_smooth = 3 * (k + 1), [], 0
-    if opt.is1_smooth > 0 and k >= 1:
-        d = np.zeros((3 * k, npar))
-        for j in range(k):
-            for q in range(3):
-                d[3 * j + q, 3 * j + q] = -1.0
-                d[3 * j + q, 3 * (j + 1) + q] = 1.0
-        rows.append(math.sqrt(opt.is1_smooth) * d)
-        n_smooth = 3 * k
-    if opt.is1_rate > 0:
-        r0 = np.zeros((3, npar))
-        r0[0, 0] = r0[1, 1] = r0[2, 2] = 1.0
-        rows.append(math.sqrt(opt.is1_rate) * r0)
-    reg = np.vstack(rows) if rows else np.zeros((0, npar))
-
-    def reg_res(pf):
-        r = reg @ pf
-        if opt.is1_rate > 0:
-            r[n_smooth:n_smooth + 3] -= math.sqrt(opt.is1_rate) * p_ref0
-        return r
-
-    return reg, reg_res
-
-
 def _solve(pb: _Problem, p0: np.ndarray):
     """Levenberg–Marquardt on the knot values from p0 (as in :func:`helitow.is1.rhgn_step`,
     with the penalty rows). Returns (pf, prediction, iterations, cost)."""
     opt, memo, sq, npar, tgt = pb.opt, pb.s.memo, pb.sq, pb.npar, pb.tgt * pb.w
-    reg, reg_res = _regularisation(opt, pb.k, p0[0].copy())
+    reg, reg_res = regularisation(opt, pb.k, p0[0].copy(), channels=3)
 
     def cost_of(e, pf):
         rr, rx = reg_res(pf), pb.extra(pf)[0]
