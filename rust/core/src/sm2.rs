@@ -56,7 +56,22 @@ pub struct Sm2Out {
 
 /// SM2 right-hand side. No allocation.
 pub fn sm2_rhs(x: &[f64], inp: &Sm2Input, p: &Sm2Params, dx: &mut [f64]) -> Sm2Out {
-    let nc = p.cable.n_states();
+    sm2_rhs_with(p.cable.n_states(), x, inp, p, dx, |xc, ends, dxc| {
+        cable_rhs(xc, ends, &inp.fluid, &p.cable, &p.env, dxc)
+    })
+}
+
+/// SM2's right-hand side around a cable block of `nc` states whose right-hand side is
+/// `cable(x_cable, ends, dx_cable)` (the fixed cable, or a winch's): the sonar's joint
+/// motion gives the cable's bottom end, the cable's bottom load drives the sonar.
+pub fn sm2_rhs_with(
+    nc: usize,
+    x: &[f64],
+    inp: &Sm2Input,
+    p: &Sm2Params,
+    dx: &mut [f64],
+    cable: impl FnOnce(&[f64], &CableEnds, &mut [f64]) -> CableLoads,
+) -> Sm2Out {
     let (xc, xs) = x.split_at(nc);
     let (dxc, dxs) = dx.split_at_mut(nc);
     let (rn, vn, _) = joint_motion(xs, &p.sonar);
@@ -66,7 +81,7 @@ pub fn sm2_rhs(x: &[f64], inp: &Sm2Input, p: &Sm2Params, dx: &mut [f64]) -> Sm2O
         rn,
         vn,
     };
-    let loads = cable_rhs(xc, &ends, &inp.fluid, &p.cable, &p.env, dxc);
+    let loads = cable(xc, &ends, dxc);
     sonar_rhs(
         xs,
         &loads.bottom,

@@ -36,8 +36,7 @@ use crate::math::{put3, v3, V3};
 use crate::path::PointPath;
 use crate::rk4::OdeSystem;
 use crate::sim::Simulate;
-use crate::sm2::{Sm2Input, Sm2Out, Sm2Params};
-use crate::sonar::{joint_motion, sonar_rhs};
+use crate::sm2::{sm2_rhs_with, Sm2Input, Sm2Out, Sm2Params};
 use crate::states::Layout;
 
 mod resume;
@@ -466,20 +465,9 @@ pub fn sm2_winch_rhs(
     w: &WinchCable,
     dx: &mut [f64],
 ) -> Sm2Out {
-    let nc = w.n_states();
-    let (xc, xs) = x.split_at(nc);
-    let (dxc, dxs) = dx.split_at_mut(nc);
-    let (rn, vn, _) = joint_motion(xs, &p.sonar);
-    let ends = CableEnds {
-        r0: inp.r0,
-        v0: inp.v0,
-        rn,
-        vn,
-    };
-    let loads = w.rhs(t, xc, &ends, &inp.fluid, &p.env, dxc);
-    let (current, theta_w) = (&inp.fluid.current, inp.theta_w);
-    sonar_rhs(xs, &loads.bottom, current, theta_w, &p.sonar, &p.env, dxs);
-    Sm2Out { cable: loads }
+    sm2_rhs_with(w.n_states(), x, inp, p, dx, |xc, ends, dxc| {
+        w.rhs(t, xc, ends, &inp.fluid, &p.env, dxc)
+    })
 }
 
 /// SM2 with a prescribed suspension-point path, a winch and a wing-incidence schedule.
