@@ -356,10 +356,11 @@ def quasi_trim(config: Config, speed: float, *, tow_force=None, bank: float | No
                sideslip: float = 0.0, heading: float = 0.0, controls=None,
                attitude=(0.0, 0.0), tol: float = 1e-4, max_iter: int = 30):
     """Azimuth-averaged trim: the fuselage held still at the flight condition while the
-    rotor, the inflow and the tail rotor run to their periodic state; Newton on the four
-    controls and two attitude unknowns (phi and theta, or with ``bank`` the sideslip and
-    theta) until the fuselage's period-mean accelerations vanish. The starting point of the
-    periodic shooting. Returns (state at t = 0, controls)."""
+    rotor, the inflow and the tail rotor run to their periodic state; Newton (a
+    finite-difference Jacobian updated by Broyden, rebuilt after a step that did not lower
+    the residual) on the four controls and two attitude unknowns (phi and theta, or with
+    ``bank`` the sideslip and theta) until the fuselage's period-mean accelerations
+    vanish. The starting point of the periodic shooting. Returns (state at t = 0, controls)."""
     model = heli_model(config)
     period = _period(config)
     n = 36
@@ -412,23 +413,29 @@ def quasi_trim(config: Config, speed: float, *, tow_force=None, bank: float | No
 
     r, xr = residual(q, settle=40)
     cache["x"] = xr
+    jac: np.ndarray | None = None
     for _ in range(max_iter):
         if not np.all(np.isfinite(r)):
             break
         if np.linalg.norm(r) < tol:
             break
-        jac = np.empty((6, 6))
-        for j in range(6):
-            qj = q.copy()
-            qj[j] += 1e-4
-            rj, _ = residual(qj, settle=12)
-            jac[:, j] = (rj - r) / 1e-4
+        if jac is None:
+            jac = np.empty((6, 6))
+            for j in range(6):
+                qj = q.copy()
+                qj[j] += 1e-4
+                rj, _ = residual(qj, settle=12)
+                jac[:, j] = (rj - r) / 1e-4
         dq = np.linalg.lstsq(jac, -r, rcond=None)[0]
         big = np.max(np.abs(dq))
         if big > 0.05:
             dq *= 0.05 / big
-        q = q + dq
-        r, xr = residual(q, settle=12)
+        rn, xr = residual(q + dq, settle=12)
+        if not np.all(np.isfinite(rn)) or np.linalg.norm(rn) > np.linalg.norm(r):
+            jac = None  # Broyden's update stopped converging: a fresh Jacobian next
+        else:
+            jac = jac + np.outer(rn - r - jac @ dq, dq) / (dq @ dq)
+        q, r = q + dq, rn
         cache["x"] = xr
         if _DEBUG:
             print("quasi-trim", np.linalg.norm(r), r.round(4), np.degrees(q).round(3))
