@@ -309,36 +309,60 @@ struct BlockConst {
     wind: V3,
 }
 
-/// Outputs of a block, per element.
+/// Outputs of a block. Slot k of every array holds what node first − 1 + k receives, so
+/// `fb` and `half_buoyancy` of element first + k are in slot k + 1 (slot 0: those of the
+/// previous block's last element, carried over).
 struct BlockOut {
-    /// Forces on node i − 1 and on node i: ±q (EA ε⁺ + C_vd ε̇) plus half the drag of
-    /// the element's main fluid (water if any part is wet) [N].
+    /// Force of element first + k on its upper node (`fa`, slot k) and on its lower node
+    /// (`fb`, slot k + 1): ±q (EA ε⁺ + C_vd ε̇) plus half the drag of the element's main
+    /// fluid (water if any part is wet) [N].
     fa: [[f64; LANES]; 3],
-    fb: [[f64; LANES]; 3],
-    /// Half the buoyancy of the element (upward) [N].
-    half_buoyancy: [f64; LANES],
+    fb: [[f64; LANES + 1]; 3],
+    /// Half the buoyancy of the element (upward) [N], slot k + 1.
+    half_buoyancy: [f64; LANES + 1],
     /// Drag power of the main fluid [W] and damping power C_vd ε̇² ℓ0 (dissipated) [W].
     drag_power: [f64; LANES],
     damping_power: [f64; LANES],
-    /// Unit axis q, mid-point velocity [m/s] and wet fraction (for the air's part of an
-    /// element across the surface).
-    q: [[f64; LANES]; 3],
-    vm: [[f64; LANES]; 3],
-    wet: [f64; LANES],
+    /// Acceleration of node first − 1 + k [m/s²] (meaningful for the inner nodes).
+    acc: [[f64; LANES]; 3],
 }
 
 impl BlockOut {
     fn new() -> Self {
         BlockOut {
             fa: [[0.0; LANES]; 3],
-            fb: [[0.0; LANES]; 3],
-            half_buoyancy: [0.0; LANES],
+            fb: [[0.0; LANES + 1]; 3],
+            half_buoyancy: [0.0; LANES + 1],
             drag_power: [0.0; LANES],
             damping_power: [0.0; LANES],
-            q: [[0.0; LANES]; 3],
-            vm: [[0.0; LANES]; 3],
-            wet: [0.0; LANES],
+            acc: [[0.0; LANES]; 3],
         }
+    }
+
+    /// Slot `k` of `fb` as a vector.
+    fn fb_at(&self, k: usize) -> V3 {
+        V3::new(self.fb[0][k], self.fb[1][k], self.fb[2][k])
+    }
+}
+
+/// Weight [N] and inverse mass [1/kg] of the block's nodes (node 1's differ under a winch).
+#[derive(Clone, Copy)]
+struct NodeMass {
+    weight: [f64; LANES],
+    inv: [f64; LANES],
+}
+
+impl NodeMass {
+    fn new(mass: f64, g: f64) -> Self {
+        NodeMass {
+            weight: [mass * g; LANES],
+            inv: [1.0 / mass; LANES],
+        }
+    }
+
+    fn set(&mut self, k: usize, mass: f64, g: f64) {
+        self.weight[k] = mass * g;
+        self.inv[k] = 1.0 / mass;
     }
 }
 
@@ -356,6 +380,14 @@ fn wet_fraction(za: f64, zb: f64) -> f64 {
     }
 }
 
+/// Unit axis q and length of the element from node `ra` to node `rb`.
+#[inline(always)]
+fn axis(ra: &V3, rb: &V3) -> (V3, f64) {
+    let d = rb - ra;
+    let len = d.norm();
+    (d * (1.0 / len), len)
+}
+
 /// Axial and drag forces of a block of elements (no branches on the data).
 #[inline(always)]
 fn block_forces(b: &BlockIn, c: &BlockConst, model: DragModel, o: &mut BlockOut) {
@@ -367,15 +399,14 @@ fn block_forces(b: &BlockIn, c: &BlockConst, model: DragModel, o: &mut BlockOut)
     };
     for k in 0..LANES {
         let ((ra, va), (rb, vb)) = (node(k), node(k + 1));
-        let d = rb - ra;
-        let len = d.norm();
-        let q = d * (1.0 / len);
+        let (q, len) = axis(&ra, &rb);
         let eps = (len - b.l0[k]) * b.inv_l0[k];
         // the material strain rate, (ḋ − (1 + ε) ℓ̇)/ℓ (ℓ̇ = 0 but for a winch's top element)
         let eps_dot = ((vb - va).dot(&q) - len * b.rate[k] * b.inv_l0[k]) * b.inv_l0[k];
         let g = q * (c.ea * eps.max(0.0) + c.cvd * eps_dot); // pulls node i−1 towards i
-                                                             // Fluid drag at the mid-point, weighted by the wet fraction of the element: the
-                                                             // water's here (the air's part of an element across the surface in the scatter).
+        // Fluid drag at the mid-point, weighted by the wet fraction of the element: the
+        // water's here (the air's part of an element across the surface in
+        // `air_part_and_powers`).
         let vm = (va + vb) * 0.5;
         let wet = wet_fraction(ra.z, rb.z);
         let in_water = wet > 0.0;
@@ -388,14 +419,91 @@ fn block_forces(b: &BlockIn, c: &BlockConst, model: DragModel, o: &mut BlockOut)
         let (fa, fb) = (g + half, half - g);
         for j in 0..3 {
             o.fa[j][k] = fa[j];
-            o.fb[j][k] = fb[j];
-            o.q[j][k] = q[j];
-            o.vm[j][k] = vm[j];
+            o.fb[j][k + 1] = fb[j];
         }
-        o.half_buoyancy[k] = wet * b.hb_w[k] + (1.0 - wet) * b.hb_a[k];
+        o.half_buoyancy[k + 1] = wet * b.hb_w[k] + (1.0 - wet) * b.hb_a[k];
         o.drag_power[k] = fh.dot(&vm);
         o.damping_power[k] = c.cvd * eps_dot * eps_dot * b.l0[k];
-        o.wet[k] = wet;
+    }
+}
+
+/// The air's part of the block's elements across the sea surface (with air drag), added
+/// to their forces, and the block's drag and damping powers, in element order.
+#[inline(always)]
+fn air_part_and_powers(
+    b: &BlockIn,
+    o: &mut BlockOut,
+    count: usize,
+    fluid: &Fluid,
+    p: &CableParams,
+    loads: &mut CableLoads,
+) {
+    for k in 0..count {
+        let (za, zb) = (b.r[2][k], b.r[2][k + 1]);
+        // across iff the wet fraction is strictly between 0 and 1
+        if p.air_drag && (za < 0.0) != (zb < 0.0) {
+            let s = wet_fraction(za, zb);
+            if s > 0.0 && s < 1.0 {
+                let col = |a: &[[f64; LANES + 1]; 3], k: usize| V3::new(a[0][k], a[1][k], a[2][k]);
+                let (ra, rb) = (col(&b.r, k), col(&b.r, k + 1));
+                let vm = (col(&b.v, k) + col(&b.v, k + 1)) * 0.5;
+                let (q, _) = axis(&ra, &rb);
+                let air = element_drag(&(vm - fluid.wind), &q, b.k_a[k], p.drag_model);
+                let air = air * (1.0 - s);
+                for j in 0..3 {
+                    o.fa[j][k] += air[j] * 0.5;
+                    o.fb[j][k + 1] += air[j] * 0.5;
+                }
+                loads.drag_power += air.dot(&vm);
+            }
+        }
+        loads.drag_power += o.drag_power[k];
+        loads.damping_power -= o.damping_power[k];
+    }
+}
+
+/// Accelerations of the block's nodes: weight, the forces of the node's two elements (the
+/// upper one's first: the order in which they were once added) less their half
+/// buoyancies, over the node's mass.
+#[inline(always)]
+fn node_accelerations(o: &mut BlockOut, m: &NodeMass) {
+    for k in 0..LANES {
+        let inv = m.inv[k];
+        o.acc[0][k] = ((0.0 + o.fb[0][k]) + o.fa[0][k]) * inv;
+        o.acc[1][k] = ((0.0 + o.fb[1][k]) + o.fa[1][k]) * inv;
+        o.acc[2][k] = ((m.weight[k] + (o.fb[2][k] - o.half_buoyancy[k]))
+            + (o.fa[2][k] - o.half_buoyancy[k + 1]))
+            * inv;
+    }
+}
+
+/// Copy nodes first − 1 … first − 1 + count into the block (the end points from `ends`).
+#[inline(always)]
+fn gather(x: &[f64], ends: &CableEnds, first: usize, count: usize, n: usize, b: &mut BlockIn) {
+    fn put(b: &mut BlockIn, k: usize, r: &V3, v: &V3) {
+        for j in 0..3 {
+            b.r[j][k] = r[j];
+            b.v[j][k] = v[j];
+        }
+    }
+    let k0 = if first == 1 {
+        put(b, 0, &ends.r0, &ends.v0);
+        1
+    } else {
+        0
+    };
+    let k1 = if first - 1 + count == n {
+        put(b, count, &ends.rn, &ends.vn);
+        count
+    } else {
+        count + 1
+    };
+    for k in k0..k1 {
+        let s = &x[6 * (first - 2 + k)..][..6];
+        for j in 0..3 {
+            b.v[j][k] = s[j];
+            b.r[j][k] = s[3 + j];
+        }
     }
 }
 
@@ -406,25 +514,6 @@ fn block_forces_model(b: &BlockIn, c: &BlockConst, model: DragModel, o: &mut Blo
         DragModel::Normal => block_forces(b, c, DragModel::Normal, o),
         DragModel::AblowSchechter => block_forces(b, c, DragModel::AblowSchechter, o),
     }
-}
-
-/// [`block_forces_model`] compiled for AVX2 (4 lanes instead of SSE2's 2). The same IEEE
-/// operations in the same order (no FMA contraction), so the results are bit for bit
-/// those of the baseline build (test below).
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx2")]
-fn block_forces_avx2(b: &BlockIn, c: &BlockConst, model: DragModel, o: &mut BlockOut) {
-    block_forces_model(b, c, model, o)
-}
-
-/// [`block_forces_model`], on AVX2 when the CPU has it.
-fn block_forces_of(b: &BlockIn, c: &BlockConst, model: DragModel, o: &mut BlockOut) {
-    #[cfg(target_arch = "x86_64")]
-    if std::arch::is_x86_feature_detected!("avx2") {
-        // SAFETY: the CPU supports AVX2 (checked just above).
-        return unsafe { block_forces_avx2(b, c, model, o) };
-    }
-    block_forces_model(b, c, model, o)
 }
 
 /// The top element (node 0 to node 1) when its rest length differs from the others' (a
@@ -481,7 +570,9 @@ pub fn cable_rhs(
 }
 
 /// [`cable_rhs`] with the lumping given (`p.n_elements` elements; `p.length` unused). The
-/// top element's strain rate is the material one, ε̇ = (ḋ − (1 + ε) ℓ̇_t)/ℓ_t.
+/// top element's strain rate is the material one, ε̇ = (ḋ − (1 + ε) ℓ̇_t)/ℓ_t. On AVX2 when
+/// the CPU has it: the same IEEE operations in the same order (no FMA contraction), so the
+/// results are bit for bit those of the baseline build (test below).
 pub fn cable_rhs_lumped(
     x: &[f64],
     ends: &CableEnds,
@@ -491,8 +582,46 @@ pub fn cable_rhs_lumped(
     lp: &Lumping,
     dx: &mut [f64],
 ) -> CableLoads {
+    #[cfg(target_arch = "x86_64")]
+    if std::arch::is_x86_feature_detected!("avx2") {
+        // SAFETY: the CPU supports AVX2 (checked just above).
+        return unsafe { cable_rhs_avx2(x, ends, fluid, p, env, lp, dx) };
+    }
+    cable_rhs_blocks(x, ends, fluid, p, env, lp, dx)
+}
+
+/// [`cable_rhs_blocks`] compiled for AVX2 (4 lanes instead of SSE2's 2).
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+fn cable_rhs_avx2(
+    x: &[f64],
+    ends: &CableEnds,
+    fluid: &Fluid,
+    p: &CableParams,
+    env: &Env,
+    lp: &Lumping,
+    dx: &mut [f64],
+) -> CableLoads {
+    cable_rhs_blocks(x, ends, fluid, p, env, lp, dx)
+}
+
+/// The cable in blocks of [`LANES`] elements: their nodes copied from the interleaved
+/// state (structure of arrays), the elements' forces in one branch-free loop the compiler
+/// vectorises, the air's part of an element across the surface and the powers in element
+/// order, then the nodes' accelerations (weight, the two elements' forces and half
+/// buoyancies) in a second vector loop; the end points (suspension point, sonar joint)
+/// receive the force only, no buoyancy.
+#[inline(always)]
+fn cable_rhs_blocks(
+    x: &[f64],
+    ends: &CableEnds,
+    fluid: &Fluid,
+    p: &CableParams,
+    env: &Env,
+    lp: &Lumping,
+    dx: &mut [f64],
+) -> CableLoads {
     let n = p.n_elements;
-    let (m, m1) = (lp.node_mass, lp.top.node_mass);
     let c = BlockConst {
         ea: p.axial_stiffness,
         cvd: p.damping,
@@ -514,96 +643,47 @@ pub fn cable_rhs_lumped(
     let x = &x[..6 * (n - 1)];
     let dx = &mut dx[..6 * (n - 1)];
 
-    // Accelerations are accumulated as forces in the ṙ slots, positions' rates are velocities.
-    // Weight here; buoyancy is added per element below (half of each adjacent element's
-    // share, with its wet fraction), so that it is continuous across the sea surface.
-    for (j, (dxj, xj)) in dx.chunks_exact_mut(6).zip(x.chunks_exact(6)).enumerate() {
-        dxj[0] = 0.0;
-        dxj[1] = 0.0;
-        dxj[2] = if j == 0 { m1 } else { m } * env.gravity;
-        dxj[3] = xj[0];
-        dxj[4] = xj[1];
-        dxj[5] = xj[2];
-    }
-
     let mut loads = CableLoads::default();
     let mut blk = BlockIn::new(&regular);
     blk.set(0, &top);
+    let regular_mass = NodeMass::new(lp.node_mass, env.gravity);
+    let mut mass = regular_mass;
+    mass.set(1, lp.top.node_mass, env.gravity);
     let mut out = BlockOut::new();
     for first in (1..=n).step_by(LANES) {
         // Block of elements first … first + count − 1; element i joins nodes i − 1 and i.
         let count = LANES.min(n + 1 - first);
         if first == 1 + LANES {
             blk.set(0, &regular);
+            mass = regular_mass;
         }
-        for k in 0..=count {
-            let (r, v) = node(x, ends, first - 1 + k, n);
+        gather(x, ends, first, count, n, &mut blk);
+        block_forces_model(&blk, &c, p.drag_model, &mut out);
+        air_part_and_powers(&blk, &mut out, count, fluid, p, &mut loads);
+        node_accelerations(&mut out, &mass);
+        let k0 = if first == 1 {
+            loads.top = V3::new(out.fa[0][0], out.fa[1][0], out.fa[2][0]);
+            1
+        } else {
+            0
+        };
+        // nodes first − 1 + k; positions' rates are the velocities
+        for k in k0..count {
+            let d = &mut dx[6 * (first - 2 + k)..][..6];
             for j in 0..3 {
-                blk.r[j][k] = r[j];
-                blk.v[j][k] = v[j];
+                d[j] = out.acc[j][k];
+                d[3 + j] = blk.v[j][k];
             }
         }
-        block_forces_of(&blk, &c, p.drag_model, &mut out);
-        scatter(&blk, &out, first, count, n, fluid, p, &mut loads, dx);
-    }
-    let (inv_m, inv_m1) = (1.0 / m, 1.0 / m1);
-    for (j, dxj) in dx.chunks_exact_mut(6).enumerate() {
-        let inv = if j == 0 { inv_m1 } else { inv_m };
-        dxj[0] *= inv;
-        dxj[1] *= inv;
-        dxj[2] *= inv;
+        if first - 1 + count == n {
+            loads.bottom = out.fb_at(count);
+        }
+        for j in 0..3 {
+            out.fb[j][0] = out.fb[j][LANES];
+        }
+        out.half_buoyancy[0] = out.half_buoyancy[LANES];
     }
     loads
-}
-
-/// Add a block's element forces onto the nodes, in element order; the end points
-/// (suspension point, sonar joint) receive the force only, no buoyancy. The air's part of
-/// an element across the surface is added here.
-#[allow(clippy::too_many_arguments)]
-fn scatter(
-    blk: &BlockIn,
-    out: &BlockOut,
-    first: usize,
-    count: usize,
-    n: usize,
-    fluid: &Fluid,
-    p: &CableParams,
-    loads: &mut CableLoads,
-    dx: &mut [f64],
-) {
-    for k in 0..count {
-        let i = first + k;
-        let col = |a: &[[f64; LANES]; 3]| V3::new(a[0][k], a[1][k], a[2][k]);
-        let (mut fa, mut fb) = (col(&out.fa), col(&out.fb));
-        let s = out.wet[k];
-        if s > 0.0 && s < 1.0 && p.air_drag {
-            let vm = col(&out.vm);
-            let air = element_drag(&(vm - fluid.wind), &col(&out.q), blk.k_a[k], p.drag_model);
-            let air = air * (1.0 - s);
-            fa += air * 0.5;
-            fb += air * 0.5;
-            loads.drag_power += air.dot(&vm);
-        }
-        loads.drag_power += out.drag_power[k];
-        loads.damping_power -= out.damping_power[k];
-        let hb = out.half_buoyancy[k];
-        if i == 1 {
-            loads.top = fa;
-        } else {
-            let b = 6 * (i - 2);
-            dx[b] += fa.x;
-            dx[b + 1] += fa.y;
-            dx[b + 2] += fa.z - hb;
-        }
-        if i == n {
-            loads.bottom = fb;
-        } else {
-            let b = 6 * (i - 1);
-            dx[b] += fb.x;
-            dx[b + 1] += fb.y;
-            dx[b + 2] += fb.z - hb;
-        }
-    }
 }
 
 /// Mechanical energy of the cable's inner nodes [J]: kinetic + elastic + gravity − buoyancy.
@@ -752,58 +832,54 @@ mod tests {
     }
 
     #[test]
-    fn block_forces_are_the_same_bits_on_every_instruction_set() {
-        let mut b = BlockIn::new(&ElementConst {
-            l0: 30.0,
-            rate: 0.0,
-            k_w: 18.0,
-            k_a: 0.02,
-            hb_w: 2.0,
-            hb_a: 0.002,
-        });
-        // a winch's top element in lane 0
-        b.set(
-            0,
-            &ElementConst {
-                l0: 41.0,
-                rate: 0.7,
-                k_w: 24.6,
-                k_a: 0.03,
-                hb_w: 2.5,
-                hb_a: 0.003,
-            },
-        );
-        for k in 0..=LANES {
-            let t = k as f64;
-            b.r[0][k] = -29.9 * t + (0.7 * t).sin();
-            b.r[1][k] = 0.3 * (1.3 * t).cos();
-            b.r[2][k] = -40.0 + 12.0 * t; // across the surface
-            b.v[0][k] = 5.0 + 0.2 * (2.1 * t).sin();
-            b.v[1][k] = 0.1 * t;
-            b.v[2][k] = -0.05 * t;
-        }
-        let c = BlockConst {
-            ea: 3.4e6,
-            cvd: 900.0,
-            air: 1.0,
+    fn the_right_hand_side_is_the_same_bits_on_every_instruction_set() {
+        // 19 elements (two full blocks and a partial one) across the surface, in a current
+        // and a wind, with air drag; a winch's top element (longer, paying out)
+        let n = 19;
+        let mut p = crate::fixture::cable(n, 0.8, DragModel::Normal);
+        p.air_drag = true;
+        let env = crate::fixture::env();
+        let mut lp = p.lumping();
+        lp.top = TopElement {
+            rest_length: 1.4 * lp.l0,
+            rest_rate: 0.7,
+            node_mass: 1.2 * lp.node_mass,
+            node_volume: 1.2 * lp.node_volume,
+        };
+        let fluid = Fluid {
             current: V3::new(0.3, -0.2, 0.0),
             wind: V3::new(-4.0, 2.0, 0.0),
         };
+        let mut x = vec![0.0; p.n_states()];
+        for (j, s) in x.chunks_exact_mut(6).enumerate() {
+            let t = (j + 1) as f64;
+            s.copy_from_slice(&[
+                5.0 + 0.2 * (2.1 * t).sin(),
+                0.1 * t,
+                -0.05 * t,
+                -12.1 * t + (0.7 * t).sin(),
+                0.3 * (1.3 * t).cos(),
+                -40.0 + 4.0 * t,
+            ]);
+        }
+        let ends = CableEnds {
+            r0: V3::new(0.0, 0.0, -45.0),
+            v0: V3::new(5.0, 0.0, 0.0),
+            rn: V3::new(-240.0, 0.5, 41.0),
+            vn: V3::new(5.1, 0.0, 0.2),
+        };
         for model in [DragModel::Normal, DragModel::AblowSchechter] {
-            let (mut o1, mut o2) = (BlockOut::new(), BlockOut::new());
-            block_forces_model(&b, &c, model, &mut o1);
-            block_forces_of(&b, &c, model, &mut o2);
-            let bits = |o: &BlockOut| {
-                let mut v: Vec<u64> = Vec::new();
-                for a in [&o.fa, &o.fb, &o.q, &o.vm] {
-                    v.extend(a.iter().flatten().map(|x| x.to_bits()));
-                }
-                for a in [&o.half_buoyancy, &o.drag_power, &o.damping_power, &o.wet] {
-                    v.extend(a.iter().map(|x| x.to_bits()));
-                }
+            p.drag_model = model;
+            let (mut d1, mut d2) = (vec![0.0; x.len()], vec![0.0; x.len()]);
+            let l1 = cable_rhs_lumped(&x, &ends, &fluid, &p, &env, &lp, &mut d1);
+            let l2 = cable_rhs_blocks(&x, &ends, &fluid, &p, &env, &lp, &mut d2);
+            let bits = |d: &[f64], l: &CableLoads| {
+                let mut v: Vec<u64> = d.iter().map(|x| x.to_bits()).collect();
+                v.extend(l.top.iter().chain(l.bottom.iter()).map(|x| x.to_bits()));
+                v.extend([l.drag_power.to_bits(), l.damping_power.to_bits()]);
                 v
             };
-            assert_eq!(bits(&o1), bits(&o2));
+            assert_eq!(bits(&d1, &l1), bits(&d2, &l2));
         }
     }
 

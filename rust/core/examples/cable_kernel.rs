@@ -1,0 +1,108 @@
+//! Timing and regression dump of the cable kernel inside SM2 (cable + sonar, RK4), the
+//! baseline tow parameters (`fixture`), a steady tow at 5 m/s from a given state.
+//!
+//! `cargo run --release -p helitow-core --example cable_kernel -- STATE MODEL AIR DT [time|dump]`
+//!
+//! STATE: a text file with the SM2 state on one line (6(N−1) + 12 numbers, e.g. from
+//! `helitow.trim_tow(cfg, 5.0).state`); N follows from its length. MODEL: `normal` or
+//! `as` (Ablow–Schechter); AIR: 0 or 1 (air drag); DT: the RK4 step [s].
+//! `time` prints the CPU time per SM2 right-hand side inside RK4 and per cable
+//! right-hand side alone, both also per element; `dump` prints the state every 100 steps
+//! over 20 000 steps at full precision (to compare two builds).
+use helitow_core::cable::cable_rhs;
+use helitow_core::fixture;
+use helitow_core::math::V3;
+use helitow_core::{CableEnds, DragModel, Fluid, PointPath, Rk4, Sm2Out, Sm2Params, Sm2System};
+
+fn cpu_now() -> f64 {
+    let s = std::fs::read_to_string("/proc/thread-self/schedstat").expect("schedstat");
+    s.split_whitespace().next().unwrap().parse::<f64>().unwrap() * 1e-9
+}
+
+fn main() {
+    let a: Vec<String> = std::env::args().collect();
+    let text = std::fs::read_to_string(&a[1]).expect("the state file");
+    let x0: Vec<f64> = text
+        .split_whitespace()
+        .map(|s| s.parse().unwrap())
+        .collect();
+    let n = (x0.len() - 12) / 6 + 1;
+    let model = match a[2].as_str() {
+        "normal" => DragModel::Normal,
+        _ => DragModel::AblowSchechter,
+    };
+    let dt: f64 = a[4].parse().unwrap();
+    let mut cable = fixture::cable(n, 0.8, model);
+    cable.air_drag = a[3] == "1";
+    let params = Sm2Params {
+        env: fixture::env(),
+        cable,
+        sonar: fixture::sonar(),
+    };
+    let mut sys = Sm2System {
+        params,
+        path: PointPath::Linear {
+            r0: V3::new(0.0, 0.0, -50.0),
+            v: V3::new(5.0, 0.0, 0.0),
+            t0: 0.0,
+        },
+        fluid: Fluid::default(),
+        theta_w: 0.0,
+        last: Sm2Out::default(),
+    };
+    let mut rk = Rk4::new(x0.len());
+    if a.get(5).map(String::as_str) == Some("dump") {
+        let mut x = x0.clone();
+        let mut s = Vec::new();
+        rk.integrate(&mut sys, 0.0, &mut x, dt, 20_000, 100, &mut s)
+            .unwrap();
+        for row in s.chunks(x.len()) {
+            let r: Vec<String> = row.iter().map(|v| format!("{v:.17e}")).collect();
+            println!("{}", r.join(" "));
+        }
+        return;
+    }
+    let steps = 600_000 / n;
+    let mut best = f64::INFINITY;
+    let mut sink = 0.0;
+    for _ in 0..7 {
+        let mut x = x0.clone();
+        let mut s = Vec::new();
+        let t0 = cpu_now();
+        rk.integrate(&mut sys, 0.0, &mut x, dt, steps, 0, &mut s)
+            .unwrap();
+        best = best.min(cpu_now() - t0);
+        sink += x[0];
+    }
+    let per = best / (4 * steps) as f64 * 1e9;
+    // the cable alone on the first state
+    let nc = 6 * (n - 1);
+    let ends = CableEnds {
+        r0: V3::new(0.0, 0.0, -50.0),
+        v0: V3::new(5.0, 0.0, 0.0),
+        rn: V3::new(x0[nc - 3] - 5.0, x0[nc - 2], x0[nc - 1] + 5.0),
+        vn: V3::new(x0[nc - 6], x0[nc - 5], x0[nc - 4]),
+    };
+    let mut dx = vec![0.0; nc];
+    let calls = 4_000_000 / n;
+    let mut best_c = f64::INFINITY;
+    for _ in 0..7 {
+        let t0 = cpu_now();
+        for k in 0..calls {
+            let mut e = ends;
+            e.rn.x += k as f64 * 1e-12;
+            sink += cable_rhs(&x0[..nc], &e, &Fluid::default(), &cable, &sys.params.env, &mut dx)
+                .top
+                .x
+                + dx[0];
+        }
+        best_c = best_c.min(cpu_now() - t0);
+    }
+    let per_c = best_c / calls as f64 * 1e9;
+    println!(
+        "N = {n:>2}: SM2 rhs in RK4 {per:8.1} ns ({:5.1} ns/element); cable rhs {per_c:8.1} ns \
+         ({:5.1} ns/element) (sink {sink:.3e})",
+        per / n as f64,
+        per_c / n as f64
+    );
+}
