@@ -610,7 +610,10 @@ fn cable_rhs_avx2(
 /// vectorises, the air's part of an element across the surface and the powers in element
 /// order, then the nodes' accelerations (weight, the two elements' forces and half
 /// buoyancies) in a second vector loop; the end points (suspension point, sonar joint)
-/// receive the force only, no buoyancy.
+/// receive the force only, no buoyancy. Software-pipelined over two buffers: block b + 1
+/// is copied in and block b − 1's nodes written around block b's forces, so that no
+/// vector load reads what scalar stores have just written (a stall: store forwarding
+/// cannot merge them).
 #[inline(always)]
 fn cable_rhs_blocks(
     x: &[f64],
@@ -642,48 +645,75 @@ fn cable_rhs_blocks(
     );
     let x = &x[..6 * (n - 1)];
     let dx = &mut dx[..6 * (n - 1)];
+    let regular_mass = NodeMass::new(lp.node_mass, env.gravity);
+    let mut top_mass = regular_mass;
+    top_mass.set(1, lp.top.node_mass, env.gravity);
 
     let mut loads = CableLoads::default();
-    let mut blk = BlockIn::new(&regular);
-    blk.set(0, &top);
-    let regular_mass = NodeMass::new(lp.node_mass, env.gravity);
-    let mut mass = regular_mass;
-    mass.set(1, lp.top.node_mass, env.gravity);
-    let mut out = BlockOut::new();
-    for first in (1..=n).step_by(LANES) {
-        // Block of elements first … first + count − 1; element i joins nodes i − 1 and i.
-        let count = LANES.min(n + 1 - first);
-        if first == 1 + LANES {
-            blk.set(0, &regular);
-            mass = regular_mass;
-        }
-        gather(x, ends, first, count, n, &mut blk);
-        block_forces_model(&blk, &c, p.drag_model, &mut out);
-        air_part_and_powers(&blk, &mut out, count, fluid, p, &mut loads);
-        node_accelerations(&mut out, &mass);
-        let k0 = if first == 1 {
-            loads.top = V3::new(out.fa[0][0], out.fa[1][0], out.fa[2][0]);
-            1
-        } else {
-            0
-        };
-        // nodes first − 1 + k; positions' rates are the velocities
-        for k in k0..count {
-            let d = &mut dx[6 * (first - 2 + k)..][..6];
-            for j in 0..3 {
-                d[j] = out.acc[j][k];
-                d[3 + j] = blk.v[j][k];
+    let mut blk = [BlockIn::new(&regular), BlockIn::new(&regular)];
+    let mut out = [BlockOut::new(), BlockOut::new()];
+    let n_blocks = n.div_ceil(LANES);
+    let count = |b: usize| LANES.min(n - b * LANES);
+    blk[0].set(0, &top);
+    gather(x, ends, 1, count(0), n, &mut blk[0]);
+    for b in 0..n_blocks {
+        // Block b: elements first … first + count − 1; element i joins nodes i − 1 and i.
+        let (cur, prev) = (b % 2, (b + 1) % 2);
+        if b + 1 < n_blocks {
+            if b + 1 == 2 {
+                blk[0].set(0, &regular);
             }
+            gather(x, ends, 1 + (b + 1) * LANES, count(b + 1), n, &mut blk[prev]);
         }
-        if first - 1 + count == n {
-            loads.bottom = out.fb_at(count);
+        block_forces_model(&blk[cur], &c, p.drag_model, &mut out[cur]);
+        air_part_and_powers(&blk[cur], &mut out[cur], count(b), fluid, p, &mut loads);
+        if b > 0 {
+            let mass = if b == 1 { &top_mass } else { &regular_mass };
+            write_nodes(x, &mut out[prev], mass, b - 1, LANES, dx, &mut loads);
+            // block b's first node receives block b − 1's last element's lower-node force
+            let [o0, o1] = &mut out;
+            let (to, from) = if cur == 0 { (o0, &*o1) } else { (o1, &*o0) };
+            for j in 0..3 {
+                to.fb[j][0] = from.fb[j][LANES];
+            }
+            to.half_buoyancy[0] = from.half_buoyancy[LANES];
         }
-        for j in 0..3 {
-            out.fb[j][0] = out.fb[j][LANES];
-        }
-        out.half_buoyancy[0] = out.half_buoyancy[LANES];
     }
+    let last = n_blocks - 1;
+    let mass = if last == 0 { &top_mass } else { &regular_mass };
+    let cur = last % 2;
+    write_nodes(x, &mut out[cur], mass, last, count(last), dx, &mut loads);
+    loads.bottom = out[cur].fb_at(count(last));
     loads
+}
+
+/// The accelerations and the positions' rates (velocities) of the nodes of block `b` that
+/// are inner nodes (first − 1 + k for k < `count`); node 0's force is the top load.
+#[inline(always)]
+fn write_nodes(
+    x: &[f64],
+    out: &mut BlockOut,
+    mass: &NodeMass,
+    b: usize,
+    count: usize,
+    dx: &mut [f64],
+    loads: &mut CableLoads,
+) {
+    node_accelerations(out, mass);
+    let k0 = if b == 0 {
+        loads.top = V3::new(out.fa[0][0], out.fa[1][0], out.fa[2][0]);
+        1
+    } else {
+        0
+    };
+    for k in k0..count {
+        let i = 6 * (b * LANES + k - 1);
+        let d = &mut dx[i..][..6];
+        for j in 0..3 {
+            d[j] = out.acc[j][k];
+        }
+        d[3..].copy_from_slice(&x[i..][..3]);
+    }
 }
 
 /// Mechanical energy of the cable's inner nodes [J]: kinetic + elastic + gravity − buoyancy.
