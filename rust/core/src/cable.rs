@@ -236,7 +236,7 @@ struct BlockIn {
     l0: [f64; LANES],
     inv_l0: [f64; LANES],
     rate: [f64; LANES],
-    /// Drag constants K = ½ρC_D d ℓ of water and air [kg/m].
+    /// Drag constants K/8 of water and air, K = ½ρC_D d ℓ [kg/m] (see [`element_forces`]).
     k_w: [f64; LANES],
     k_a: [f64; LANES],
     /// The weight of the water and of the air the element's share of its nodes displaces
@@ -264,8 +264,8 @@ impl ElementConst {
         ElementConst {
             l0: l,
             rate,
-            k_w: env.rho_water * k,
-            k_a: env.rho_air * k,
+            k_w: env.rho_water * k * 0.125,
+            k_a: env.rho_air * k * 0.125,
             hb_w: env.rho_water * vol * env.gravity,
             hb_a: env.rho_air * vol * env.gravity,
         }
@@ -305,8 +305,9 @@ struct BlockConst {
     cvd: f64,
     /// 1 with air drag, else 0.
     air: f64,
-    current: V3,
-    wind: V3,
+    /// Twice the current and the wind [m/s] (see [`element_forces`]).
+    current2: V3,
+    wind2: V3,
 }
 
 /// Outputs of a block. Slot k of every array holds what node first − 1 + k receives, so
@@ -388,42 +389,99 @@ fn axis(ra: &V3, rb: &V3) -> (V3, f64) {
     (d * (1.0 / len), len)
 }
 
-/// Axial and drag forces of a block of elements (no branches on the data).
+/// What one element gives its two nodes.
+struct ElementOut {
+    /// Forces on its upper and lower node [N].
+    fa: V3,
+    fb: V3,
+    /// Half its buoyancy (upward) [N].
+    half_buoyancy: f64,
+    /// Drag power of the main fluid [W] and damping power C_vd ε̇² ℓ0 (dissipated) [W].
+    drag_power: f64,
+    damping_power: f64,
+}
+
+/// Element k of a block, nodes `a` and `b` (position, velocity), wet fraction `wet`:
+/// ±q (EA ε⁺ + C_vd ε̇) plus half the drag of the element's main fluid (water if any part
+/// is wet) on each node (seed §2.2). The drag at the mid-point velocity v_m is taken as
+/// [`element_drag`] of 2(v_m − u) = v_a + v_b − 2u with K/8: exactly half of the drag of
+/// v_m − u with K (scalings by powers of two are exact), without forming v_m.
+#[inline(always)]
+fn element_forces(
+    (ra, va): (V3, V3),
+    (rb, vb): (V3, V3),
+    b: &BlockIn,
+    k: usize,
+    c: &BlockConst,
+    model: DragModel,
+    wet: f64,
+) -> ElementOut {
+    let (q, len) = axis(&ra, &rb);
+    let eps = (len - b.l0[k]) * b.inv_l0[k];
+    // the material strain rate, (ḋ − (1 + ε) ℓ̇)/ℓ (ℓ̇ = 0 but for a winch's top element)
+    let eps_dot = ((vb - va).dot(&q) - len * b.rate[k] * b.inv_l0[k]) * b.inv_l0[k];
+    let g = q * (c.ea * eps.max(0.0) + c.cvd * eps_dot); // pulls node i−1 towards i
+    // Fluid drag at the mid-point, weighted by the wet fraction of the element: the water's
+    // here (the air's part of an element across the surface in `air_part_and_powers`).
+    let vs = va + vb;
+    let in_water = wet > 0.0;
+    let u2 = if in_water { c.current2 } else { c.wind2 };
+    let kf = if in_water { b.k_w[k] } else { b.k_a[k] };
+    let w = if in_water { wet } else { c.air };
+    let half = element_drag(&(vs - u2), &q, kf, model) * w;
+    ElementOut {
+        fa: g + half,
+        fb: half - g,
+        half_buoyancy: wet * b.hb_w[k] + (1.0 - wet) * b.hb_a[k],
+        drag_power: half.dot(&vs),
+        damping_power: c.cvd * eps_dot * eps_dot * b.l0[k],
+    }
+}
+
+/// True if an element with end depths `za`, `zb` crosses the surface: its wet fraction is
+/// the quotient of [`wet_fraction`].
+#[inline(always)]
+fn across(za: f64, zb: f64) -> bool {
+    !(za >= 0.0 && zb >= 0.0) && !(za <= 0.0 && zb <= 0.0)
+}
+
+impl BlockIn {
+    /// Position and velocity of node k of the block.
+    #[inline(always)]
+    fn node(&self, k: usize) -> (V3, V3) {
+        (
+            V3::new(self.r[0][k], self.r[1][k], self.r[2][k]),
+            V3::new(self.v[0][k], self.v[1][k], self.v[2][k]),
+        )
+    }
+}
+
+impl BlockOut {
+    #[inline(always)]
+    fn put(&mut self, k: usize, e: &ElementOut) {
+        for j in 0..3 {
+            self.fa[j][k] = e.fa[j];
+            self.fb[j][k + 1] = e.fb[j];
+        }
+        self.half_buoyancy[k + 1] = e.half_buoyancy;
+        self.drag_power[k] = e.drag_power;
+        self.damping_power[k] = e.damping_power;
+    }
+}
+
+/// Axial and drag forces of a block of elements (no branches on the data; no division
+/// for the wet fraction: an element across the surface is taken as dry here and done
+/// again in `air_part_and_powers`).
 #[inline(always)]
 fn block_forces(b: &BlockIn, c: &BlockConst, model: DragModel, o: &mut BlockOut) {
-    let node = |k: usize| {
-        (
-            V3::new(b.r[0][k], b.r[1][k], b.r[2][k]),
-            V3::new(b.v[0][k], b.v[1][k], b.v[2][k]),
-        )
-    };
     for k in 0..LANES {
-        let ((ra, va), (rb, vb)) = (node(k), node(k + 1));
-        let (q, len) = axis(&ra, &rb);
-        let eps = (len - b.l0[k]) * b.inv_l0[k];
-        // the material strain rate, (ḋ − (1 + ε) ℓ̇)/ℓ (ℓ̇ = 0 but for a winch's top element)
-        let eps_dot = ((vb - va).dot(&q) - len * b.rate[k] * b.inv_l0[k]) * b.inv_l0[k];
-        let g = q * (c.ea * eps.max(0.0) + c.cvd * eps_dot); // pulls node i−1 towards i
-        // Fluid drag at the mid-point, weighted by the wet fraction of the element: the
-        // water's here (the air's part of an element across the surface in
-        // `air_part_and_powers`).
-        let vm = (va + vb) * 0.5;
-        let wet = wet_fraction(ra.z, rb.z);
-        let in_water = wet > 0.0;
-        let u = if in_water { c.current } else { c.wind };
-        let kf = if in_water { b.k_w[k] } else { b.k_a[k] };
-        let w = if in_water { wet } else { c.air };
-        let fh = element_drag(&(vm - u), &q, kf, model) * w;
-        // Drag and buoyancy of the element in equal halves on its two nodes (seed §2.2).
-        let half = fh * 0.5;
-        let (fa, fb) = (g + half, half - g);
-        for j in 0..3 {
-            o.fa[j][k] = fa[j];
-            o.fb[j][k + 1] = fb[j];
-        }
-        o.half_buoyancy[k + 1] = wet * b.hb_w[k] + (1.0 - wet) * b.hb_a[k];
-        o.drag_power[k] = fh.dot(&vm);
-        o.damping_power[k] = c.cvd * eps_dot * eps_dot * b.l0[k];
+        let wet = if b.r[2][k] >= 0.0 && b.r[2][k + 1] >= 0.0 {
+            1.0
+        } else {
+            0.0
+        };
+        let e = element_forces(b.node(k), b.node(k + 1), b, k, c, model, wet);
+        o.put(k, &e);
     }
 }
 
@@ -434,27 +492,27 @@ fn air_part_and_powers(
     b: &BlockIn,
     o: &mut BlockOut,
     count: usize,
-    fluid: &Fluid,
+    c: &BlockConst,
     p: &CableParams,
     loads: &mut CableLoads,
 ) {
     for k in 0..count {
         let (za, zb) = (b.r[2][k], b.r[2][k + 1]);
-        // across iff the wet fraction is strictly between 0 and 1
-        if p.air_drag && (za < 0.0) != (zb < 0.0) {
+        if across(za, zb) {
             let s = wet_fraction(za, zb);
-            if s > 0.0 && s < 1.0 {
-                let col = |a: &[[f64; LANES + 1]; 3], k: usize| V3::new(a[0][k], a[1][k], a[2][k]);
-                let (ra, rb) = (col(&b.r, k), col(&b.r, k + 1));
-                let vm = (col(&b.v, k) + col(&b.v, k + 1)) * 0.5;
-                let (q, _) = axis(&ra, &rb);
-                let air = element_drag(&(vm - fluid.wind), &q, b.k_a[k], p.drag_model);
+            let (a, bn) = (b.node(k), b.node(k + 1));
+            o.put(k, &element_forces(a, bn, b, k, c, p.drag_model, s));
+            if p.air_drag && s > 0.0 && s < 1.0 {
+                // half the air's drag (as in `element_forces`), on each node
+                let vs = a.1 + bn.1;
+                let (q, _) = axis(&a.0, &bn.0);
+                let air = element_drag(&(vs - c.wind2), &q, b.k_a[k], p.drag_model);
                 let air = air * (1.0 - s);
                 for j in 0..3 {
-                    o.fa[j][k] += air[j] * 0.5;
-                    o.fb[j][k + 1] += air[j] * 0.5;
+                    o.fa[j][k] += air[j];
+                    o.fb[j][k + 1] += air[j];
                 }
-                loads.drag_power += air.dot(&vm);
+                loads.drag_power += air.dot(&vs);
             }
         }
         loads.drag_power += o.drag_power[k];
@@ -498,8 +556,8 @@ fn gather(x: &[f64], ends: &CableEnds, first: usize, count: usize, n: usize, b: 
     } else {
         count + 1
     };
-    for k in k0..k1 {
-        let s = &x[6 * (first - 2 + k)..][..6];
+    let nodes = &x[6 * (first - 2 + k0)..6 * (first - 2 + k1)];
+    for (k, s) in (k0..k1).zip(nodes.chunks_exact(6)) {
         for j in 0..3 {
             b.v[j][k] = s[j];
             b.r[j][k] = s[3 + j];
@@ -629,8 +687,8 @@ fn cable_rhs_blocks(
         ea: p.axial_stiffness,
         cvd: p.damping,
         air: if p.air_drag { 1.0 } else { 0.0 },
-        current: fluid.current,
-        wind: fluid.wind,
+        current2: fluid.current * 2.0,
+        wind2: fluid.wind * 2.0,
     };
     // A regular element gives each of its nodes half a node's volume; the top element gives
     // node 1 the rest of its volume (the suspension point takes no buoyancy).
@@ -666,7 +724,7 @@ fn cable_rhs_blocks(
             gather(x, ends, 1 + (b + 1) * LANES, count(b + 1), n, &mut blk[prev]);
         }
         block_forces_model(&blk[cur], &c, p.drag_model, &mut out[cur]);
-        air_part_and_powers(&blk[cur], &mut out[cur], count(b), fluid, p, &mut loads);
+        air_part_and_powers(&blk[cur], &mut out[cur], count(b), &c, p, &mut loads);
         if b > 0 {
             let mass = if b == 1 { &top_mass } else { &regular_mass };
             write_nodes(x, &mut out[prev], mass, b - 1, LANES, dx, &mut loads);
