@@ -11,6 +11,7 @@
 //! over 20 000 steps at full precision (to compare two builds).
 use helitow_core::cable::cable_rhs;
 use helitow_core::fixture;
+use helitow_core::sonar::{joint_motion, sonar_rhs};
 use helitow_core::math::V3;
 use helitow_core::{CableEnds, DragModel, Fluid, PointPath, Rk4, Sm2Out, Sm2Params, Sm2System};
 
@@ -99,9 +100,24 @@ fn main() {
         best_c = best_c.min(cpu_now() - t0);
     }
     let per_c = best_c / calls as f64 * 1e9;
+    // the sonar alone (joint motion and right-hand side) on the first state
+    let xs = &x0[nc..];
+    let mut dxs = [0.0; 12];
+    let mut best_s = f64::INFINITY;
+    for _ in 0..7 {
+        let t0 = cpu_now();
+        for k in 0..200_000 {
+            let (rn, _, _) = joint_motion(xs, &sys.params.sonar);
+            let t = V3::new(k as f64 * 1e-9, 0.0, 9000.0);
+            sonar_rhs(xs, &t, &V3::zeros(), 0.0, &sys.params.sonar, &sys.params.env, &mut dxs);
+            sink += dxs[0] + rn.x;
+        }
+        best_s = best_s.min(cpu_now() - t0);
+    }
+    let per_s = best_s / 200_000.0 * 1e9;
     println!(
         "N = {n:>2}: SM2 rhs in RK4 {per:8.1} ns ({:5.1} ns/element); cable rhs {per_c:8.1} ns \
-         ({:5.1} ns/element) (sink {sink:.3e})",
+         ({:5.1} ns/element); sonar {per_s:.1} ns (sink {sink:.3e})",
         per / n as f64,
         per_c / n as f64
     );
