@@ -11,8 +11,8 @@
 //! over 20 000 steps at full precision (to compare two builds).
 use helitow_core::cable::cable_rhs;
 use helitow_core::fixture;
-use helitow_core::sonar::{joint_motion, sonar_rhs};
 use helitow_core::math::V3;
+use helitow_core::sonar::{joint_motion, sonar_rhs};
 use helitow_core::{CableEnds, DragModel, Fluid, PointPath, Rk4, Sm2Out, Sm2Params, Sm2System};
 
 fn cpu_now() -> f64 {
@@ -92,10 +92,16 @@ fn main() {
         for k in 0..calls {
             let mut e = ends;
             e.rn.x += k as f64 * 1e-12;
-            sink += cable_rhs(&x0[..nc], &e, &Fluid::default(), &cable, &sys.params.env, &mut dx)
-                .top
-                .x
-                + dx[0];
+            sink += cable_rhs(
+                &x0[..nc],
+                &e,
+                &Fluid::default(),
+                &cable,
+                &sys.params.env,
+                &mut dx,
+            )
+            .top
+            .x + dx[0];
         }
         best_c = best_c.min(cpu_now() - t0);
     }
@@ -109,7 +115,15 @@ fn main() {
         for k in 0..200_000 {
             let (rn, _, _) = joint_motion(xs, &sys.params.sonar);
             let t = V3::new(k as f64 * 1e-9, 0.0, 9000.0);
-            sonar_rhs(xs, &t, &V3::zeros(), 0.0, &sys.params.sonar, &sys.params.env, &mut dxs);
+            sonar_rhs(
+                xs,
+                &t,
+                &V3::zeros(),
+                0.0,
+                &sys.params.sonar,
+                &sys.params.env,
+                &mut dxs,
+            );
             sink += dxs[0] + rn.x;
         }
         best_s = best_s.min(cpu_now() - t0);

@@ -421,8 +421,8 @@ fn element_forces(
     // the material strain rate, (ḋ − (1 + ε) ℓ̇)/ℓ (ℓ̇ = 0 but for a winch's top element)
     let eps_dot = ((vb - va).dot(&q) - len * b.rate[k] * b.inv_l0[k]) * b.inv_l0[k];
     let g = q * (c.ea * eps.max(0.0) + c.cvd * eps_dot); // pulls node i−1 towards i
-    // Fluid drag at the mid-point, weighted by the wet fraction of the element: the water's
-    // here (the air's part of an element across the surface in `air_part_and_powers`).
+                                                         // Fluid drag at the mid-point, weighted by the wet fraction of the element: the water's
+                                                         // here (the air's part of an element across the surface in `air_part_and_powers`).
     let vs = va + vb;
     let in_water = wet > 0.0;
     let u2 = if in_water { c.current2 } else { c.wind2 };
@@ -721,7 +721,14 @@ fn cable_rhs_blocks(
             if b + 1 == 2 {
                 blk[0].set(0, &regular);
             }
-            gather(x, ends, 1 + (b + 1) * LANES, count(b + 1), n, &mut blk[prev]);
+            gather(
+                x,
+                ends,
+                1 + (b + 1) * LANES,
+                count(b + 1),
+                n,
+                &mut blk[prev],
+            );
         }
         block_forces_model(&blk[cur], &c, p.drag_model, &mut out[cur]);
         air_part_and_powers(&blk[cur], &mut out[cur], count(b), &c, p, &mut loads);

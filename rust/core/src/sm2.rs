@@ -5,7 +5,7 @@ use crate::cable::{cable_rhs, CableEnds, CableLoads, CableParams, Env, Fluid};
 use crate::math::V3;
 use crate::path::PointPath;
 use crate::rk4::OdeSystem;
-use crate::sonar::{joint_motion, sonar_rhs, SonarParams};
+use crate::sonar::{joint_motion_at, sonar_rhs_at, Attitude, SonarParams};
 
 #[derive(Debug, Clone)]
 pub struct Sm2Params {
@@ -74,7 +74,8 @@ pub fn sm2_rhs_with(
 ) -> Sm2Out {
     let (xc, xs) = x.split_at(nc);
     let (dxc, dxs) = dx.split_at_mut(nc);
-    let (rn, vn, _) = joint_motion(xs, &p.sonar);
+    let att = Attitude::of(xs);
+    let (rn, vn, _) = joint_motion_at(xs, &p.sonar, &att);
     let ends = CableEnds {
         r0: inp.r0,
         v0: inp.v0,
@@ -82,8 +83,9 @@ pub fn sm2_rhs_with(
         vn,
     };
     let loads = cable(xc, &ends, dxc);
-    sonar_rhs(
+    sonar_rhs_at(
         xs,
+        &att,
         &loads.bottom,
         &inp.fluid.current,
         inp.theta_w,

@@ -4,7 +4,7 @@
 //! State (12): u_b, v_b, w_b [m/s] CG velocity in body axes; p_b, q_b, r_b [rad/s];
 //! phi, theta, psi [rad]; x_e, y_e, z_e [m] CG position in NED.
 use crate::cable::Env;
-use crate::math::{dcm_body_to_ned, dcm_from_sin_cos, euler_rates_sin_cos, put3, v3, M3, V3};
+use crate::math::{dcm_from_sin_cos, euler_rates_sin_cos, put3, v3, M3, V3};
 use crate::rk4::OdeSystem;
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
@@ -143,10 +143,37 @@ pub fn hydrodynamics(vr: &V3, w: &V3, rho: f64, theta_w: f64, p: &SonarParams) -
     (f, m)
 }
 
+/// sin and cos of φ and θ and the body-to-NED DCM of a sonar state: computed once for
+/// both [`joint_motion_at`] and [`sonar_rhs_at`] in one right-hand side.
+#[derive(Debug, Clone, Copy)]
+pub struct Attitude {
+    pub sin_cos_phi: (f64, f64),
+    pub sin_cos_theta: (f64, f64),
+    pub t_il: M3,
+}
+
+impl Attitude {
+    #[inline]
+    pub fn of(x: &[f64]) -> Self {
+        let (scf, sct) = (x[6].sin_cos(), x[7].sin_cos());
+        Attitude {
+            sin_cos_phi: scf,
+            sin_cos_theta: sct,
+            t_il: dcm_from_sin_cos(scf, sct, x[8].sin_cos()),
+        }
+    }
+}
+
 /// Joint position and velocity in NED, and the body-to-NED DCM, from the sonar state.
 #[inline]
 pub fn joint_motion(x: &[f64], p: &SonarParams) -> (V3, V3, M3) {
-    let t_il = dcm_body_to_ned(x[6], x[7], x[8]);
+    joint_motion_at(x, p, &Attitude::of(x))
+}
+
+/// [`joint_motion`] with the attitude given.
+#[inline]
+pub fn joint_motion_at(x: &[f64], p: &SonarParams, att: &Attitude) -> (V3, V3, M3) {
+    let t_il = att.t_il;
     let v = v3(x, 0);
     let w = v3(x, 3);
     let r = v3(x, 9);
@@ -164,9 +191,23 @@ pub fn sonar_rhs(
     env: &Env,
     dx: &mut [f64],
 ) {
-    // sin and cos of φ, θ once, for the DCM and the Euler rates
-    let (scf, sct) = (x[6].sin_cos(), x[7].sin_cos());
-    let t_il = dcm_from_sin_cos(scf, sct, x[8].sin_cos());
+    sonar_rhs_at(x, &Attitude::of(x), tension, current, theta_w, p, env, dx)
+}
+
+/// [`sonar_rhs`] with the attitude given (sin and cos of φ, θ once, for the DCM and the
+/// Euler rates).
+#[allow(clippy::too_many_arguments)]
+pub fn sonar_rhs_at(
+    x: &[f64],
+    att: &Attitude,
+    tension: &V3,
+    current: &V3,
+    theta_w: f64,
+    p: &SonarParams,
+    env: &Env,
+    dx: &mut [f64],
+) {
+    let (scf, sct, t_il) = (att.sin_cos_phi, att.sin_cos_theta, att.t_il);
     let t_li = t_il.transpose();
     let v = v3(x, 0);
     let w = v3(x, 3);
