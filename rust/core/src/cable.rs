@@ -442,7 +442,7 @@ fn element_forces(
 /// the quotient of [`wet_fraction`].
 #[inline(always)]
 fn across(za: f64, zb: f64) -> bool {
-    !(za >= 0.0 && zb >= 0.0) && !(za <= 0.0 && zb <= 0.0)
+    !((za >= 0.0 && zb >= 0.0) || (za <= 0.0 && zb <= 0.0))
 }
 
 impl BlockIn {
@@ -774,8 +774,8 @@ fn write_nodes(
     for k in k0..count {
         let i = 6 * (b * LANES + k - 1);
         let d = &mut dx[i..][..6];
-        for j in 0..3 {
-            d[j] = out.acc[j][k];
+        for (dj, acc) in d.iter_mut().zip(&out.acc) {
+            *dj = acc[k];
         }
         d[3..].copy_from_slice(&x[i..][..3]);
     }
