@@ -469,17 +469,11 @@ impl BlockOut {
     }
 }
 
-/// Axial and drag forces of a block of elements (no branches on the data; no division
-/// for the wet fraction: an element across the surface is taken as dry here and done
-/// again in `air_part_and_powers`).
+/// Axial and drag forces of a block of elements (no branches on the data).
 #[inline(always)]
 fn block_forces(b: &BlockIn, c: &BlockConst, model: DragModel, o: &mut BlockOut) {
     for k in 0..LANES {
-        let wet = if b.r[2][k] >= 0.0 && b.r[2][k + 1] >= 0.0 {
-            1.0
-        } else {
-            0.0
-        };
+        let wet = wet_fraction(b.r[2][k], b.r[2][k + 1]);
         let e = element_forces(b.node(k), b.node(k + 1), b, k, c, model, wet);
         o.put(k, &e);
     }
@@ -498,12 +492,12 @@ fn air_part_and_powers(
 ) {
     for k in 0..count {
         let (za, zb) = (b.r[2][k], b.r[2][k + 1]);
-        if across(za, zb) {
+        // across iff the wet fraction is strictly between 0 and 1
+        if p.air_drag && across(za, zb) {
             let s = wet_fraction(za, zb);
-            let (a, bn) = (b.node(k), b.node(k + 1));
-            o.put(k, &element_forces(a, bn, b, k, c, p.drag_model, s));
-            if p.air_drag && s > 0.0 && s < 1.0 {
+            if s > 0.0 && s < 1.0 {
                 // half the air's drag (as in `element_forces`), on each node
+                let (a, bn) = (b.node(k), b.node(k + 1));
                 let vs = a.1 + bn.1;
                 let (q, _) = axis(&a.0, &bn.0);
                 let air = element_drag(&(vs - c.wind2), &q, b.k_a[k], p.drag_model);
@@ -668,10 +662,7 @@ fn cable_rhs_avx2(
 /// vectorises, the air's part of an element across the surface and the powers in element
 /// order, then the nodes' accelerations (weight, the two elements' forces and half
 /// buoyancies) in a second vector loop; the end points (suspension point, sonar joint)
-/// receive the force only, no buoyancy. Software-pipelined over two buffers: block b + 1
-/// is copied in and block b − 1's nodes written around block b's forces, so that no
-/// vector load reads what scalar stores have just written (a stall: store forwarding
-/// cannot merge them).
+/// receive the force only, no buoyancy.
 #[inline(always)]
 fn cable_rhs_blocks(
     x: &[f64],
@@ -708,47 +699,29 @@ fn cable_rhs_blocks(
     top_mass.set(1, lp.top.node_mass, env.gravity);
 
     let mut loads = CableLoads::default();
-    let mut blk = [BlockIn::new(&regular), BlockIn::new(&regular)];
-    let mut out = [BlockOut::new(), BlockOut::new()];
-    let n_blocks = n.div_ceil(LANES);
-    let count = |b: usize| LANES.min(n - b * LANES);
-    blk[0].set(0, &top);
-    gather(x, ends, 1, count(0), n, &mut blk[0]);
-    for b in 0..n_blocks {
+    let mut blk = BlockIn::new(&regular);
+    blk.set(0, &top);
+    let mut out = BlockOut::new();
+    for b in 0..n.div_ceil(LANES) {
         // Block b: elements first … first + count − 1; element i joins nodes i − 1 and i.
-        let (cur, prev) = (b % 2, (b + 1) % 2);
-        if b + 1 < n_blocks {
-            if b + 1 == 2 {
-                blk[0].set(0, &regular);
-            }
-            gather(
-                x,
-                ends,
-                1 + (b + 1) * LANES,
-                count(b + 1),
-                n,
-                &mut blk[prev],
-            );
+        let (first, count) = (1 + b * LANES, LANES.min(n - b * LANES));
+        if b == 1 {
+            blk.set(0, &regular);
         }
-        block_forces_model(&blk[cur], &c, p.drag_model, &mut out[cur]);
-        air_part_and_powers(&blk[cur], &mut out[cur], count(b), &c, p, &mut loads);
-        if b > 0 {
-            let mass = if b == 1 { &top_mass } else { &regular_mass };
-            write_nodes(x, &mut out[prev], mass, b - 1, LANES, dx, &mut loads);
-            // block b's first node receives block b − 1's last element's lower-node force
-            let [o0, o1] = &mut out;
-            let (to, from) = if cur == 0 { (o0, &*o1) } else { (o1, &*o0) };
-            for j in 0..3 {
-                to.fb[j][0] = from.fb[j][LANES];
-            }
-            to.half_buoyancy[0] = from.half_buoyancy[LANES];
+        gather(x, ends, first, count, n, &mut blk);
+        block_forces_model(&blk, &c, p.drag_model, &mut out);
+        air_part_and_powers(&blk, &mut out, count, &c, p, &mut loads);
+        let mass = if b == 0 { &top_mass } else { &regular_mass };
+        write_nodes(x, &mut out, mass, b, count, dx, &mut loads);
+        if first - 1 + count == n {
+            loads.bottom = out.fb_at(count);
         }
+        // the next block's first node receives this block's last element's lower-node force
+        for j in 0..3 {
+            out.fb[j][0] = out.fb[j][LANES];
+        }
+        out.half_buoyancy[0] = out.half_buoyancy[LANES];
     }
-    let last = n_blocks - 1;
-    let mass = if last == 0 { &top_mass } else { &regular_mass };
-    let cur = last % 2;
-    write_nodes(x, &mut out[cur], mass, last, count(last), dx, &mut loads);
-    loads.bottom = out[cur].fb_at(count(last));
     loads
 }
 
