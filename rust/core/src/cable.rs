@@ -492,7 +492,7 @@ fn air_part_and_powers(
 ) {
     for k in 0..count {
         let (za, zb) = (b.r[2][k], b.r[2][k + 1]);
-        // across iff the wet fraction is strictly between 0 and 1
+        // only an element across the surface can have a wet fraction strictly in (0, 1)
         if p.air_drag && across(za, zb) {
             let s = wet_fraction(za, zb);
             if s > 0.0 && s < 1.0 {
