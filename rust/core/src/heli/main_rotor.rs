@@ -15,7 +15,21 @@ use crate::math::{M3, V3};
 /// (wrapped to (−π, π]) and Mach number.
 pub trait SectionAero {
     fn cl_cd(&self, alpha: f64, mach: f64) -> (f64, f64);
+
+    /// [`SectionAero::cl_cd`] for four sections at once (the four blades' lanes of
+    /// [`rotor_aero`]); the same values as four scalar calls.
+    #[inline(always)]
+    fn cl_cd_lanes(&self, alpha: &Lanes, mach: &Lanes) -> (Lanes, Lanes) {
+        let (mut cl, mut cd) = ([0.0; 4], [0.0; 4]);
+        for l in 0..4 {
+            (cl[l], cd[l]) = self.cl_cd(alpha[l], mach[l]);
+        }
+        (cl, cd)
+    }
 }
+
+/// One `f64` per main-rotor blade: the lanes of the blade-element loop [`rotor_aero`].
+pub type Lanes = [f64; 4];
 
 /// A thin-airfoil section (linear lift, constant drag) for tests and momentum checks.
 #[derive(Debug, Clone, Copy)]
@@ -207,6 +221,12 @@ impl BladeFrame {
     pub fn new(psi: f64, beta: f64) -> Self {
         let (sp, cp) = psi.sin_cos();
         let (sb, cb) = beta.sin_cos();
+        Self::from_sin_cos(sp, cp, sb, cb)
+    }
+
+    /// From sin ψ, cos ψ, sin β, cos β.
+    #[inline]
+    pub fn from_sin_cos(sp: f64, cp: f64, sb: f64, cb: f64) -> Self {
         let e_r = V3::new(-cp, sp, 0.0);
         let e_t = V3::new(sp, cp, 0.0);
         let e_z = V3::new(0.0, 0.0, 1.0);
@@ -332,6 +352,227 @@ pub fn blade_aero_in<A: SectionAero + ?Sized>(
     out
 }
 
+/// The four blades' inputs to [`rotor_aero`]: frames (of ψ_i and β_i), flap rates and root
+/// pitches (lane i = blade i).
+#[derive(Debug, Clone, Copy)]
+pub struct RotorBlades {
+    pub frames: [BladeFrame; 4],
+    pub beta_dot: Lanes,
+    pub theta_root: Lanes,
+}
+
+/// [`blade_aero_in`] for the four blades at once, lanes = blades, so that the strip loop
+/// runs on 4-wide vectors (AVX2 when the CPU has it, else the same operations on SSE2; no
+/// FMA contraction, so both give the same bits).
+///
+/// The same strip theory with the blade's kinematics projected once per blade: along the
+/// blade (r_h from the hinge) the section velocity is affine in r_h, v_sec = v_hinge +
+/// r_h ω_b × e_rβ, so its components on (e_t, e_p, e_rβ) are a + b r_h (the e_rβ part of
+/// ω_b × e_rβ is zero); and the section force is e_t f_x + e_p f_p + e_rβ f_r, so the
+/// blade's force and moments follow from five sums over the stations: Σf_x, Σf_p, Σf_r,
+/// Σr_h f_x, Σr_h f_p (e_rβ × e_t = e_p, e_rβ × e_p = −e_t; M_hub = hinge × F + M_hinge).
+/// Agrees with [`blade_aero`] to rounding (test below).
+pub fn rotor_aero<A: SectionAero + ?Sized>(
+    b: &RotorBlades,
+    nu: &[f64; 3],
+    hub: &HubMotion,
+    rho: f64,
+    p: &MainRotorParams,
+    airfoil: &A,
+) -> [BladeAero; 4] {
+    #[cfg(target_arch = "x86_64")]
+    if std::arch::is_x86_feature_detected!("avx2") {
+        // SAFETY: the CPU supports AVX2 (checked just above).
+        return unsafe { rotor_aero_avx2(b, nu, hub, rho, p, airfoil) };
+    }
+    rotor_aero_lanes(b, nu, hub, rho, p, airfoil)
+}
+
+/// [`rotor_aero_lanes`] compiled for AVX2 (4 lanes per instruction instead of 2).
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+fn rotor_aero_avx2<A: SectionAero + ?Sized>(
+    b: &RotorBlades,
+    nu: &[f64; 3],
+    hub: &HubMotion,
+    rho: f64,
+    p: &MainRotorParams,
+    airfoil: &A,
+) -> [BladeAero; 4] {
+    rotor_aero_lanes(b, nu, hub, rho, p, airfoil)
+}
+
+/// Per-blade constants of the strip loop (lane i = blade i).
+struct StripLanes {
+    /// Section velocity components a + b r_h on e_t, e_p; on e_rβ constant.
+    at: Lanes,
+    bt: Lanes,
+    ap: Lanes,
+    bp: Lanes,
+    ar: Lanes,
+    /// cos β, sin β, the inflow harmonic (νs sin ψ + νc cos ψ), root pitch.
+    cb: Lanes,
+    sb: Lanes,
+    nu_psi: Lanes,
+    theta: Lanes,
+}
+
+#[inline(always)]
+fn strip_lanes(b: &RotorBlades, nu: &[f64; 3], hub: &HubMotion, p: &MainRotorParams) -> StripLanes {
+    let mut s = StripLanes {
+        at: [0.0; 4],
+        bt: [0.0; 4],
+        ap: [0.0; 4],
+        bp: [0.0; 4],
+        ar: [0.0; 4],
+        cb: [0.0; 4],
+        sb: [0.0; 4],
+        nu_psi: [0.0; 4],
+        theta: b.theta_root,
+    };
+    let w_h = hub.w - V3::new(0.0, 0.0, p.omega);
+    for l in 0..4 {
+        let f = &b.frames[l];
+        let w_b = w_h + f.h * b.beta_dot[l];
+        let v_hinge = hub.v_air + w_h.cross(&(f.e_r * p.hinge_offset));
+        let wxe = w_b.cross(&f.e_rb);
+        s.at[l] = v_hinge.dot(&f.e_t);
+        s.bt[l] = wxe.dot(&f.e_t);
+        s.ap[l] = v_hinge.dot(&f.e_p);
+        s.bp[l] = wxe.dot(&f.e_p);
+        s.ar[l] = v_hinge.dot(&f.e_rb);
+        s.cb[l] = -f.e_p.z;
+        s.sb[l] = -f.e_rb.z;
+        s.nu_psi[l] = nu[1] * f.e_t.x + nu[2] * f.e_t.y;
+    }
+    s
+}
+
+#[inline(always)]
+fn rotor_aero_lanes<A: SectionAero + ?Sized>(
+    b: &RotorBlades,
+    nu: &[f64; 3],
+    hub: &HubMotion,
+    rho: f64,
+    p: &MainRotorParams,
+    airfoil: &A,
+) -> [BladeAero; 4] {
+    let s = strip_lanes(b, nu, hub, p);
+    let (e, omr, q_c) = (p.hinge_offset, p.tip_speed(), 0.5 * rho * p.chord);
+    let nu0_k = nu[0] * p.induced_factor;
+    let pi = std::f64::consts::PI;
+    // Σf_x, Σf_p, Σf_r, Σr_h f_x, Σr_h f_p
+    let mut sum = [[0.0f64; 4]; 5];
+    for st in &p.stations {
+        let r = st.r_h;
+        let (mut ut, mut up, mut ur, mut u) = ([0.0; 4], [0.0; 4], [0.0; 4], [0.0; 4]);
+        let mut mach = [0.0; 4];
+        for l in 0..4 {
+            let rbar = (e + r * s.cb[l]) / p.radius;
+            let induced = (nu0_k + s.nu_psi[l] * rbar) * omr; // down, +z_S
+            ut[l] = s.at[l] + r * s.bt[l];
+            up[l] = -(s.ap[l] + r * s.bp[l]) - induced * s.cb[l];
+            ur[l] = -s.ar[l] - induced * s.sb[l];
+            u[l] = (ut[l] * ut[l] + up[l] * up[l]).sqrt();
+            mach[l] = u[l] / p.speed_of_sound;
+        }
+        let phi = atan2_lanes(&up, &ut);
+        let mut alpha = [0.0; 4];
+        for l in 0..4 {
+            let a = s.theta[l] + st.twist + phi[l];
+            alpha[l] = if a > pi {
+                a - 2.0 * pi
+            } else if a <= -pi {
+                a + 2.0 * pi
+            } else {
+                a
+            };
+        }
+        let (cl, cd0) = airfoil.cl_cd_lanes(&alpha, &mach);
+        for l in 0..4 {
+            let cd = cd0[l] + p.profile_drag_increment;
+            let cl = if st.lifting { cl[l] } else { 0.0 };
+            let k = q_c * u[l] * st.dr;
+            let fp = k * (cl * ut[l] + cd * up[l]);
+            let fx = k * (cl * up[l] - cd * ut[l]);
+            sum[0][l] += fx;
+            sum[1][l] += fp;
+            sum[2][l] += k * cd * ur[l];
+            sum[3][l] += r * fx;
+            sum[4][l] += r * fp;
+        }
+    }
+    std::array::from_fn(|l| {
+        let f = &b.frames[l];
+        let force = f.e_t * sum[0][l] + f.e_p * sum[1][l] + f.e_rb * sum[2][l];
+        let m_hinge = f.e_p * sum[3][l] - f.e_t * sum[4][l];
+        BladeAero {
+            force,
+            m_hinge,
+            m_hub: (f.e_r * e).cross(&force) + m_hinge,
+            m_flap: f.h.dot(&m_hinge),
+        }
+    })
+}
+
+/// atan2(y, x) on four lanes, branch-free: Cephes' atan (rational P(z)/Q(z) on
+/// |t| ≤ 0.66, (t − 1)/(t + 1) reduction above; peak relative error ~2e-16) of
+/// min(|x|, |y|)/max(|x|, |y|), then the octant and the quadrant. Within a few ulps of
+/// libm's atan2 (test below); lanes with both arguments zero, infinite or NaN take libm's.
+#[allow(clippy::excessive_precision)] // Cephes' coefficients as published
+#[inline(always)]
+pub fn atan2_lanes(y: &Lanes, x: &Lanes) -> Lanes {
+    const P: [f64; 5] = [
+        -8.750608600031904122785e-1,
+        -1.615753718733365076637e1,
+        -7.500855792314704667340e1,
+        -1.228866684490136173410e2,
+        -6.485021904942025371773e1,
+    ];
+    const Q: [f64; 5] = [
+        2.485846490142306297962e1,
+        1.650270098316988542046e2,
+        4.328810604912902668951e2,
+        4.853903996359136964868e2,
+        1.945506571482613964425e2,
+    ];
+    const MOREBITS: f64 = 6.123233995736765886130e-17; // π/2 − fl(π/2)
+    use std::f64::consts::{FRAC_PI_2, FRAC_PI_4, PI};
+    let mut out = [0.0; 4];
+    let mut den = [0.0; 4];
+    for l in 0..4 {
+        let (ax, ay) = (x[l].abs(), y[l].abs());
+        let swap = ay > ax;
+        let (n, d) = if swap { (ax, ay) } else { (ay, ax) };
+        den[l] = d;
+        let t = n / d; // in [0, 1]
+        let big = t > 0.66;
+        let tr = if big { (t - 1.0) / (t + 1.0) } else { t };
+        let z = tr * tr;
+        let pz = (((P[0] * z + P[1]) * z + P[2]) * z + P[3]) * z + P[4];
+        let qz = ((((z + Q[0]) * z + Q[1]) * z + Q[2]) * z + Q[3]) * z + Q[4];
+        let a = tr * (z * pz / qz) + tr;
+        let a = if big {
+            FRAC_PI_4 + (a + 0.5 * MOREBITS)
+        } else {
+            a
+        };
+        let a = if swap { FRAC_PI_2 - a + MOREBITS } else { a };
+        let a = if x[l] < 0.0 {
+            PI - a + 2.0 * MOREBITS
+        } else {
+            a
+        };
+        out[l] = a.copysign(y[l]);
+    }
+    for l in 0..4 {
+        if !(den[l] > 0.0 && den[l] < f64::INFINITY) {
+            out[l] = y[l].atan2(x[l]);
+        }
+    }
+    out
+}
+
 /// Inertial data of one blade's motion, S axes, for a trial set of accelerations.
 #[derive(Debug, Clone, Copy)]
 pub struct BladeInertial {
@@ -430,6 +671,52 @@ impl BladeKinematics {
             force,
             moment: self.hinge.cross(&force) + m_h,
             flap_residual,
+        }
+    }
+}
+
+/// The linear part of one blade's [`BladeKinematics::inertial`] loads: how its hub force,
+/// its moment about O and its flap residual change with the hub acceleration a_O, the shaft
+/// angular acceleration ω̇_S and the flap acceleration β̈ (the rest are constants). From
+/// a_b = ω̇_S + h β̈ and a_hinge = a_O + ω̇_S × hinge (their linear parts):
+/// F = −m a_hinge − S_β a_b × e_rβ, M_hinge = −S_β e_rβ × a_hinge − I_β (a_b − e_rβ(a_b·e_rβ)),
+/// M_O = hinge × F + M_hinge, residual = I_β h·a_b + S_β e_p·a_hinge.
+#[derive(Debug, Clone, Copy)]
+pub struct BladeLinear {
+    /// ∂F/∂ω̇_S, ∂F/∂β̈ (∂F/∂a_O = −m I).
+    pub f_dw: M3,
+    pub f_b: V3,
+    /// ∂M_O/∂a_O, ∂M_O/∂ω̇_S, ∂M_O/∂β̈.
+    pub m_ao: M3,
+    pub m_dw: M3,
+    pub m_b: V3,
+    /// ∂residual/∂a_O, ∂residual/∂ω̇_S (as vectors), ∂residual/∂β̈.
+    pub r_ao: V3,
+    pub r_dw: V3,
+    pub r_b: f64,
+}
+
+impl BladeKinematics {
+    /// The linear part of [`BladeKinematics::inertial`] (see [`BladeLinear`]).
+    #[inline]
+    pub fn linear(&self, p: &MainRotorParams) -> BladeLinear {
+        let f = &self.f;
+        let (m, sb, ib) = (p.blade_mass, p.s_beta, p.i_beta);
+        let hx = self.hinge.cross_matrix();
+        let ex = f.e_rb.cross_matrix();
+        let f_dw = hx * m + ex * sb;
+        let f_b = -f.h.cross(&f.e_rb) * sb;
+        let mh_dw = ex * hx * sb - (M3::identity() - f.e_rb * f.e_rb.transpose()) * ib;
+        let mh_b = -(f.h - f.e_rb * f.h.dot(&f.e_rb)) * ib;
+        BladeLinear {
+            f_dw,
+            f_b,
+            m_ao: -(hx * m) - ex * sb,
+            m_dw: hx * f_dw + mh_dw,
+            m_b: self.hinge.cross(&f_b) + mh_b,
+            r_ao: f.e_p * sb,
+            r_dw: f.h * ib + self.hinge.cross(&f.e_p) * sb,
+            r_b: ib * f.h.dot(&f.h),
         }
     }
 }
@@ -569,6 +856,135 @@ mod tests {
         };
         let (e10, e40, e160) = (ea(10), ea(40), ea(160));
         assert!(e40 < e10 && e160 < e40 && e160 < 0.01, "{e10} {e40} {e160}");
+    }
+
+    #[test]
+    fn atan2_lanes_is_libm_atan2_to_a_few_ulps() {
+        let mut worst = 0.0f64;
+        let mut seed = 12345u64;
+        let mut rnd = || {
+            seed = seed
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (seed >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
+        };
+        for k in 0..200_000 {
+            let scale = 10f64.powi((k % 13) - 6);
+            let y = [rnd() * scale, rnd(), rnd() * 300.0, rnd() * scale];
+            let x = [rnd(), rnd() * scale, rnd() * 1e-3, -rnd().abs() * scale];
+            let a = atan2_lanes(&y, &x);
+            for l in 0..4 {
+                let want = y[l].atan2(x[l]);
+                worst = worst.max((a[l] - want).abs() / want.abs().max(f64::MIN_POSITIVE));
+            }
+        }
+        assert!(worst < 1e-15, "worst relative error {worst:e}");
+        // signed zeros, axes, infinities and NaN as libm
+        let sp = [0.0, -0.0, 1.0, -1.0, f64::INFINITY, f64::NAN, 0.0, 2.0];
+        for &y in &sp {
+            for &x in &sp {
+                let a = atan2_lanes(&[y; 4], &[x; 4])[0];
+                let want = y.atan2(x);
+                assert!(
+                    a == want && a.is_sign_negative() == want.is_sign_negative()
+                        || (a.is_nan() && want.is_nan()),
+                    "atan2({y}, {x}) = {a}, libm {want}"
+                );
+            }
+        }
+    }
+
+    /// The four-lane strip loop is the per-blade strip theory, rearranged (sums over the
+    /// stations then the blade frame): equal to rounding, for both quadratures and sections.
+    #[test]
+    fn rotor_aero_equals_blade_aero_per_blade() {
+        let air = ThinAirfoil {
+            lift_slope: 5.73,
+            cd0: 0.01,
+        };
+        let sc1095 = crate::heli::fixture::airfoil();
+        let hub = HubMotion {
+            v_air: V3::new(-35.0, 6.0, 3.0),
+            w: V3::new(0.2, -0.1, 0.3),
+        };
+        let nu = [0.03, -0.004, 0.012];
+        for q in [Quadrature::Gauss(8), Quadrature::EqualArea(15)] {
+            let mut p = uh60_like(q);
+            p.induced_factor = 1.1;
+            p.profile_drag_increment = 0.002;
+            let psi0 = 0.3;
+            let beta = [0.05, -0.02, 0.1, 0.07];
+            let blades = RotorBlades {
+                frames: std::array::from_fn(|i| {
+                    BladeFrame::new(psi0 + i as f64 * std::f64::consts::FRAC_PI_2, beta[i])
+                }),
+                beta_dot: [0.3, -0.5, 0.1, 0.0],
+                theta_root: [0.25, 0.31, 0.18, 0.22],
+            };
+            let check = |a: &[BladeAero; 4], sec: &dyn Fn(usize) -> BladeAero| {
+                for (i, ai) in a.iter().enumerate() {
+                    let b = sec(i);
+                    let sc = b.force.norm();
+                    let mc = b.m_hub.norm();
+                    assert!((ai.force - b.force).norm() < 1e-12 * sc, "{i}");
+                    assert!((ai.m_hinge - b.m_hinge).norm() < 1e-12 * mc, "{i}");
+                    assert!((ai.m_hub - b.m_hub).norm() < 1e-12 * mc, "{i}");
+                    assert!((ai.m_flap - b.m_flap).abs() < 1e-12 * mc, "{i}");
+                }
+            };
+            let one = |i: usize, s: &dyn SectionAero| {
+                let psi = psi0 + i as f64 * std::f64::consts::FRAC_PI_2;
+                blade_aero(
+                    psi,
+                    beta[i],
+                    blades.beta_dot[i],
+                    blades.theta_root[i],
+                    &nu,
+                    &hub,
+                    1.225,
+                    &p,
+                    s,
+                )
+            };
+            check(&rotor_aero(&blades, &nu, &hub, 1.225, &p, &air), &|i| {
+                one(i, &air)
+            });
+            check(&rotor_aero(&blades, &nu, &hub, 1.225, &p, &sc1095), &|i| {
+                one(i, &sc1095)
+            });
+        }
+    }
+
+    /// [`BladeKinematics::linear`] is the linear part of [`BladeKinematics::inertial`].
+    #[test]
+    fn blade_linear_part_is_the_inertial_loads_difference() {
+        let p = uh60_like(Quadrature::Gauss(8));
+        let f = BladeFrame::new(2.1, 0.08);
+        let w = V3::new(0.1, -0.3, 0.2);
+        let k = BladeKinematics::new(&f, 0.4, &w, &p);
+        let aero = BladeAero::default();
+        let g = V3::new(0.5, -0.2, 9.6);
+        let l = k.linear(&p);
+        let base = k.inertial(0.0, &V3::zeros(), &V3::zeros(), &g, &aero, &p);
+        let close = |a: V3, b: V3, s: f64| assert!((a - b).norm() < 1e-11 * s, "{a} vs {b}");
+        for j in 0..3 {
+            let mut u = V3::zeros();
+            u[j] = 1.0;
+            let d_ao = k.inertial(0.0, &V3::zeros(), &u, &g, &aero, &p);
+            close(d_ao.force - base.force, -u * p.blade_mass, 1e4);
+            close(d_ao.moment - base.moment, l.m_ao * u, 1e4);
+            let dr = d_ao.flap_residual - base.flap_residual;
+            assert!((dr - l.r_ao[j]).abs() < 1e-9);
+            let d_dw = k.inertial(0.0, &u, &V3::zeros(), &g, &aero, &p);
+            close(d_dw.force - base.force, l.f_dw * u, 1e4);
+            close(d_dw.moment - base.moment, l.m_dw * u, 1e4);
+            let dr = d_dw.flap_residual - base.flap_residual;
+            assert!((dr - l.r_dw[j]).abs() < 1e-9);
+        }
+        let d_b = k.inertial(1.0, &V3::zeros(), &V3::zeros(), &g, &aero, &p);
+        close(d_b.force - base.force, l.f_b, 1e4);
+        close(d_b.moment - base.moment, l.m_b, 1e4);
+        assert!((d_b.flap_residual - base.flap_residual - l.r_b).abs() < 1e-9);
     }
 
     #[test]

@@ -7,8 +7,17 @@ pub mod tables;
 pub mod tail_rotor;
 
 impl main_rotor::SectionAero for tables::Airfoil {
-    #[inline]
+    #[inline(always)]
     fn cl_cd(&self, alpha: f64, mach: f64) -> (f64, f64) {
         tables::Airfoil::cl_cd(self, alpha, mach)
+    }
+
+    #[inline(always)]
+    fn cl_cd_lanes(
+        &self,
+        alpha: &main_rotor::Lanes,
+        mach: &main_rotor::Lanes,
+    ) -> (main_rotor::Lanes, main_rotor::Lanes) {
+        tables::Airfoil::cl_cd_lanes(self, alpha, mach)
     }
 }

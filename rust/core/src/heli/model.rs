@@ -17,8 +17,8 @@ use super::airframe::{
     airframe_loads, interference_skew, tail_rotor_air_velocity, AirframeInput, AirframeParams,
 };
 use super::main_rotor::{
-    blade_aero_in, pitt_peters, BladeAero, BladeFrame, BladeKinematics, HubMotion, MainRotorParams,
-    SectionAero,
+    pitt_peters, rotor_aero, BladeAero, BladeFrame, BladeKinematics, HubMotion, MainRotorParams,
+    RotorBlades, SectionAero,
 };
 use super::tail_rotor::{tail_rotor, TailRotorParams};
 use crate::math::{dcm_body_to_ned, euler_rates, put3, v3, M3, V3};
@@ -125,9 +125,17 @@ pub struct HeliOut {
     pub body_acc: [f64; 6],
 }
 
+/// The four blades' frames: sin ψ_i, cos ψ_i of ψ_i = Ψ + i π/2 by quarter turns of
+/// (sin Ψ, cos Ψ) (one sin_cos for the four; exact, where adding i π/2 to a large Ψ
+/// would round).
 #[inline]
-fn blade_azimuth(psi_ref: f64, i: usize) -> f64 {
-    psi_ref + i as f64 * 2.0 * std::f64::consts::PI / NB as f64
+fn blade_frames(x: &[f64]) -> [BladeFrame; NB] {
+    let (s0, c0) = x[I_PSI].sin_cos();
+    let sc = [(s0, c0), (c0, -s0), (-s0, -c0), (-c0, s0)];
+    std::array::from_fn(|i| {
+        let (sb, cb) = x[I_BETA + i].sin_cos();
+        BladeFrame::from_sin_cos(sc[i].0, sc[i].1, sb, cb)
+    })
 }
 
 /// Right-hand side of the 25-state model. No allocation.
@@ -153,30 +161,24 @@ pub fn heli_rhs<A: SectionAero>(
     let v_o = t_sb * (v_air + w.cross(&r.hub));
     let hub = HubMotion { v_air: v_o, w: w_s };
     let nu = [x[I_NU], x[I_NU + 1], x[I_NU + 2]];
-    let psi_ref = x[I_PSI];
+    let frames = blade_frames(x);
     let mut aero = [BladeAero::default(); NB];
-    let mut frames = [BladeFrame::new(0.0, 0.0); NB];
     let (mut f_aero, mut m_aero) = (V3::zeros(), V3::zeros());
-    for i in 0..NB {
-        let psi_i = blade_azimuth(psi_ref, i);
-        let beta = x[I_BETA + i];
-        frames[i] = BladeFrame::new(psi_i, beta);
-        if p.aero {
-            let ph = psi_i + r.swashplate_phase;
-            let pitch = theta0 - a1s * ph.cos() - b1s * ph.sin();
-            aero[i] = blade_aero_in(
-                &frames[i],
-                beta,
-                x[I_BDOT + i],
-                pitch,
-                &nu,
-                &hub,
-                p.rho,
-                r,
-                &p.airfoil,
-            );
-            f_aero += aero[i].force;
-            m_aero += aero[i].m_hub;
+    if p.aero {
+        // θ_i = θ0 − A1s cos(ψ_i + δ_sp) − B1s sin(ψ_i + δ_sp)
+        let (sd, cd) = r.swashplate_phase.sin_cos();
+        let blades = RotorBlades {
+            frames,
+            beta_dot: [x[I_BDOT], x[I_BDOT + 1], x[I_BDOT + 2], x[I_BDOT + 3]],
+            theta_root: std::array::from_fn(|i| {
+                let (s, c) = (frames[i].e_t.x, frames[i].e_t.y);
+                theta0 - a1s * (c * cd - s * sd) - b1s * (s * cd + c * sd)
+            }),
+        };
+        aero = rotor_aero(&blades, &nu, &hub, p.rho, r, &p.airfoil);
+        for a in &aero {
+            f_aero += a.force;
+            m_aero += a.m_hub;
         }
     }
     let omr = r.tip_speed();
@@ -275,38 +277,8 @@ pub fn heli_rhs<A: SectionAero>(
     };
     let zero = [0.0; 10];
     let (r0, _, _, _) = residual(&zero);
-    let mut mat = SMatrix::<f64, 10, 10>::zeros();
-    let mut unit = [0.0; 10];
-    for k in 0..10 {
-        unit[k] = 1.0;
-        let (rk, _, _, _) = residual(&unit);
-        for j in 0..10 {
-            mat[(j, k)] = rk[j] - r0[j];
-        }
-        unit[k] = 0.0;
-    }
-    let mut a = [0.0; 10];
-    if inp.frozen_body {
-        // the hub held still: v̇ = ω̇ = 0, only the four flap accelerations are solved
-        let sub = SMatrix::<f64, 4, 4>::from_fn(|j, k| mat[(6 + j, 6 + k)]);
-        let rhs = SVector::<f64, 4>::from_fn(|j, _| -r0[6 + j]);
-        let acc = sub
-            .lu()
-            .solve(&rhs)
-            .unwrap_or_else(|| SVector::<f64, 4>::from_element(f64::NAN));
-        for k in 0..NB {
-            a[6 + k] = acc[k];
-        }
-    } else {
-        let rhs = SVector::<f64, 10>::from_fn(|j, _| -r0[j]);
-        let acc = mat
-            .lu()
-            .solve(&rhs)
-            .unwrap_or_else(|| SVector::<f64, 10>::from_element(f64::NAN));
-        for k in 0..10 {
-            a[k] = acc[k];
-        }
-    }
+    let mat = acceleration_matrix(&kin, &t_sb, p);
+    let a = solve_accelerations(&mat, &r0, inp.frozen_body);
     let (res, ms, m_rot, f_rot) = residual(&a);
     out.power_mr = r.omega * ms.z;
     out.power_tr = power_tr;
@@ -341,6 +313,94 @@ pub fn heli_rhs<A: SectionAero>(
     out
 }
 
+/// The matrix A of the coupled accelerations' residual r(a) = r0 + A a (a = v̇_B, ω̇_B,
+/// β̈_1..4; rows: fuselage force and moment balances, flap equations), assembled from the
+/// blades' linear parts ([`BladeKinematics::linear`]) through the hub kinematics
+/// a_O = T_SB(v̇ + ω̇ × r_hub) + …, ω̇_S = T_SB ω̇ and the hub loads F_rot = T_SBᵀ ΣF,
+/// M_rot = T_SBᵀ ΣM_O + r_hub × F_rot. Flap row i involves β̈_i only (a diagonal block).
+fn acceleration_matrix<A: SectionAero>(
+    kin: &[BladeKinematics; NB],
+    t_sb: &M3,
+    p: &HeliParams<A>,
+) -> SMatrix<f64, 10, 10> {
+    let r = &p.rotor;
+    let tt = t_sb.transpose();
+    let hub_x = r.hub.cross_matrix();
+    // ∂a_O/∂ω̇ = −T_SB [r_hub]×
+    let ao_w = -(t_sb * hub_x);
+    let (mut f_dw, mut m_ao, mut m_dw) = (M3::zeros(), M3::zeros(), M3::zeros());
+    let mut mat = SMatrix::<f64, 10, 10>::zeros();
+    for (i, k) in kin.iter().enumerate() {
+        let l = k.linear(r);
+        f_dw += l.f_dw;
+        m_ao += l.m_ao;
+        m_dw += l.m_dw;
+        let f_rot_b = tt * l.f_b;
+        let m_rot_b = tt * l.m_b + r.hub.cross(&f_rot_b);
+        let row_v = t_sb.transpose() * l.r_ao; // r_aoᵀ T_SB, as a column
+        let row_w = ao_w.transpose() * l.r_ao + t_sb.transpose() * l.r_dw;
+        for j in 0..3 {
+            mat[(j, 6 + i)] = -f_rot_b[j];
+            mat[(3 + j, 6 + i)] = -m_rot_b[j];
+            mat[(6 + i, j)] = row_v[j];
+            mat[(6 + i, 3 + j)] = row_w[j];
+        }
+        mat[(6 + i, 6 + i)] = l.r_b;
+    }
+    let f_ao = M3::identity() * (-(NB as f64) * r.blade_mass);
+    // ∂F_S/∂v̇, ∂F_S/∂ω̇, ∂M_S/∂v̇, ∂M_S/∂ω̇ (S axes), then to the body and about its origin
+    let fv = tt * (f_ao * t_sb);
+    let fw = tt * (f_ao * ao_w + f_dw * t_sb);
+    let mv = tt * (m_ao * t_sb) + hub_x * fv;
+    let mw = tt * (m_ao * ao_w + m_dw * t_sb) + hub_x * fw;
+    let m_f = M3::identity() * p.fuselage_mass;
+    mat.fixed_view_mut::<3, 3>(0, 0).copy_from(&(m_f - fv));
+    mat.fixed_view_mut::<3, 3>(0, 3).copy_from(&(-fw));
+    mat.fixed_view_mut::<3, 3>(3, 0).copy_from(&(-mv));
+    mat.fixed_view_mut::<3, 3>(3, 3)
+        .copy_from(&(p.inertia - mw));
+    mat
+}
+
+/// Solve r0 + A a = 0 with A from [`acceleration_matrix`]: the flap block is diagonal, so
+/// the four flap accelerations are eliminated (Schur complement) and the fuselage's six
+/// solved by LU; with `frozen_body` the fuselage's are zero and only the flaps solved.
+/// A singular system gives NaN.
+fn solve_accelerations(mat: &SMatrix<f64, 10, 10>, r0: &[f64; 10], frozen_body: bool) -> [f64; 10] {
+    let mut a = [0.0; 10];
+    if frozen_body {
+        for i in 6..10 {
+            a[i] = -r0[i] / mat[(i, i)];
+        }
+        return a;
+    }
+    let mut s = SMatrix::<f64, 6, 6>::from_fn(|j, k| mat[(j, k)]);
+    let mut rhs = SVector::<f64, 6>::from_fn(|j, _| -r0[j]);
+    for i in 6..10 {
+        let d = mat[(i, i)];
+        for j in 0..6 {
+            let c = mat[(j, i)] / d;
+            rhs[j] += c * r0[i];
+            for k in 0..6 {
+                s[(j, k)] -= c * mat[(i, k)];
+            }
+        }
+    }
+    let y = s
+        .lu()
+        .solve(&rhs)
+        .unwrap_or_else(|| SVector::<f64, 6>::from_element(f64::NAN));
+    a[..6].copy_from_slice(y.as_slice());
+    for i in 6..10 {
+        let mut acc = r0[i];
+        for k in 0..6 {
+            acc += mat[(i, k)] * y[k];
+        }
+        a[i] = -acc / mat[(i, i)];
+    }
+    a
+}
+
 /// SM1 with piecewise-constant controls (constant over one call) and constant inputs.
 pub struct HeliSystem<A: SectionAero> {
     pub params: HeliParams<A>,
@@ -362,6 +422,10 @@ mod tests {
     use super::*;
     use crate::heli::fixture::uh60;
     use crate::rk4::Rk4;
+
+    fn blade_azimuth(psi_ref: f64, i: usize) -> f64 {
+        psi_ref + i as f64 * 2.0 * std::f64::consts::PI / NB as f64
+    }
 
     /// Linear and angular momentum (about the NED origin) of fuselage + blades [SI].
     fn momentum<A: SectionAero>(x: &[f64], p: &HeliParams<A>) -> (V3, V3) {

@@ -56,7 +56,7 @@ impl Axis {
         Ok(Self { x, uniform })
     }
 
-    #[inline]
+    #[inline(always)]
     fn bracket(&self, v: f64) -> Bracket {
         let x = &self.x;
         let n = x.len();
@@ -77,6 +77,29 @@ impl Axis {
             None => x.partition_point(|&xi| xi <= v) - 1,
         };
         // Guard the O(1) guess against rounding at the breakpoints.
+        if v < x[i] && i > 0 {
+            i -= 1;
+        } else if v >= x[i + 1] && i + 2 < n {
+            i += 1;
+        }
+        Bracket {
+            i,
+            t: (v - x[i]) / (x[i + 1] - x[i]),
+        }
+    }
+}
+
+impl Axis {
+    /// [`Axis::bracket`] for `v` known to lie in [x₀, x_last] (not NaN): the same bracket,
+    /// without the end tests.
+    #[inline(always)]
+    fn bracket_inside(&self, v: f64) -> Bracket {
+        let x = &self.x;
+        let n = x.len();
+        let mut i = match self.uniform {
+            Some((x0, inv_dx)) => (((v - x0) * inv_dx) as usize).min(n - 2),
+            None => (x.partition_point(|&xi| xi <= v) - 1).min(n - 2),
+        };
         if v < x[i] && i > 0 {
             i -= 1;
         } else if v >= x[i + 1] && i + 2 < n {
@@ -277,13 +300,13 @@ impl Table2 {
 
     /// Locate (x, y) once, to evaluate several tables on the same grid with
     /// [`Table2::eval_located`].
-    #[inline]
+    #[inline(always)]
     pub fn locate(&self, x: f64, y: f64) -> (Bracket, Bracket) {
         (self.xa.bracket(x), self.ya.bracket(y))
     }
 
     /// Bilinear value at a located point (of this table or one with the same breakpoints).
-    #[inline]
+    #[inline(always)]
     pub fn eval_located(&self, at: &(Bracket, Bracket)) -> f64 {
         let (bx, by) = at;
         let ny = self.ya.x.len();
@@ -300,7 +323,7 @@ impl Table2 {
 pub const SC1095_MACH: [f64; 11] = [0.0, 0.1, 0.2, 0.3, 0.4, 0.5, 0.6, 0.7, 0.8, 0.9, 1.0];
 
 /// Wrap an angle [deg] to (−180, 180].
-#[inline]
+#[inline(always)]
 pub fn wrap_deg(a: f64) -> f64 {
     let w = a - 360.0 * ((a + 180.0) / 360.0).floor();
     if w <= -180.0 {
@@ -376,8 +399,40 @@ impl Airfoil {
         Self::new(lift, drag, full)
     }
 
+    /// [`Airfoil::cl_cd`] at four (α, Mach) pairs: the same values. When all four α are
+    /// inside the C81 range (the usual case), one location per lane serves both tables and
+    /// the wrap to (−180°, 180°] is skipped where it is the identity (|α| < 180°).
+    #[inline(always)]
+    pub fn cl_cd_lanes(&self, alpha: &[f64; 4], mach: &[f64; 4]) -> ([f64; 4], [f64; 4]) {
+        let xs = self.lift.x();
+        let (lo, hi) = (xs[0], xs[xs.len() - 1]);
+        let mut a = [0.0; 4];
+        let mut inside = self.same_grid && xs.len() >= 2;
+        for l in 0..4 {
+            let d = alpha[l].to_degrees();
+            a[l] = if d.abs() < 180.0 { d } else { wrap_deg(d) };
+            inside &= a[l] >= lo && a[l] <= hi;
+        }
+        let (mut cl, mut cd) = ([0.0; 4], [0.0; 4]);
+        if !inside {
+            for l in 0..4 {
+                (cl[l], cd[l]) = self.cl_cd(alpha[l], mach[l]);
+            }
+            return (cl, cd);
+        }
+        for l in 0..4 {
+            let at = (
+                self.lift.xa.bracket_inside(a[l]),
+                self.lift.ya.bracket(mach[l]),
+            );
+            cl[l] = self.lift.eval_located(&at);
+            cd[l] = self.drag.eval_located(&at);
+        }
+        (cl, cd)
+    }
+
     /// Lift and drag coefficients at angle of attack `alpha` [rad] and Mach number `mach`.
-    #[inline]
+    #[inline(always)]
     pub fn cl_cd(&self, alpha: f64, mach: f64) -> (f64, f64) {
         let a = wrap_deg(alpha.to_degrees());
         let xs = self.lift.x();
