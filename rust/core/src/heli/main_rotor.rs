@@ -460,6 +460,7 @@ fn rotor_aero_lanes<A: SectionAero + ?Sized>(
     let s = strip_lanes(b, nu, hub, p);
     let (e, omr, q_c) = (p.hinge_offset, p.tip_speed(), 0.5 * rho * p.chord);
     let nu0_k = nu[0] * p.induced_factor;
+    let (inv_radius, inv_sound) = (1.0 / p.radius, 1.0 / p.speed_of_sound);
     let pi = std::f64::consts::PI;
     // Σf_x, Σf_p, Σf_r, Σr_h f_x, Σr_h f_p
     let mut sum = [[0.0f64; 4]; 5];
@@ -468,13 +469,13 @@ fn rotor_aero_lanes<A: SectionAero + ?Sized>(
         let (mut ut, mut up, mut ur, mut u) = ([0.0; 4], [0.0; 4], [0.0; 4], [0.0; 4]);
         let mut mach = [0.0; 4];
         for l in 0..4 {
-            let rbar = (e + r * s.cb[l]) / p.radius;
+            let rbar = (e + r * s.cb[l]) * inv_radius;
             let induced = (nu0_k + s.nu_psi[l] * rbar) * omr; // down, +z_S
             ut[l] = s.at[l] + r * s.bt[l];
             up[l] = -(s.ap[l] + r * s.bp[l]) - induced * s.cb[l];
             ur[l] = -s.ar[l] - induced * s.sb[l];
             u[l] = (ut[l] * ut[l] + up[l] * up[l]).sqrt();
-            mach[l] = u[l] / p.speed_of_sound;
+            mach[l] = u[l] * inv_sound;
         }
         let phi = atan2_lanes(&up, &ut);
         let mut alpha = [0.0; 4];
@@ -545,9 +546,9 @@ pub fn atan2_lanes(y: &Lanes, x: &Lanes) -> Lanes {
         let swap = ay > ax;
         let (n, d) = if swap { (ax, ay) } else { (ay, ax) };
         den[l] = d;
-        let t = n / d; // in [0, 1]
-        let big = t > 0.66;
-        let tr = if big { (t - 1.0) / (t + 1.0) } else { t };
+        // t = n/d in [0, 1]; above 0.66, (t − 1)/(t + 1) = (n − d)/(n + d): one division
+        let big = n > 0.66 * d;
+        let tr = if big { (n - d) / (n + d) } else { n / d };
         let z = tr * tr;
         let pz = (((P[0] * z + P[1]) * z + P[2]) * z + P[3]) * z + P[4];
         let qz = ((((z + Q[0]) * z + Q[1]) * z + Q[2]) * z + Q[3]) * z + Q[4];

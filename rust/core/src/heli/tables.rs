@@ -23,6 +23,8 @@ struct Axis {
     x: Vec<f64>,
     /// (x0, 1/Δx) when the breakpoints are equally spaced.
     uniform: Option<(f64, f64)>,
+    /// 1/(x[i+1] − x[i]) per interval (a product instead of a division per look-up).
+    inv_w: Vec<f64>,
 }
 
 impl Axis {
@@ -53,7 +55,8 @@ impl Axis {
         } else {
             None
         };
-        Ok(Self { x, uniform })
+        let inv_w = x.windows(2).map(|w| 1.0 / (w[1] - w[0])).collect();
+        Ok(Self { x, uniform, inv_w })
     }
 
     #[inline(always)]
@@ -84,7 +87,7 @@ impl Axis {
         }
         Bracket {
             i,
-            t: (v - x[i]) / (x[i + 1] - x[i]),
+            t: (v - x[i]) * self.inv_w[i],
         }
     }
 }
@@ -107,8 +110,41 @@ impl Axis {
         }
         Bracket {
             i,
-            t: (v - x[i]) / (x[i + 1] - x[i]),
+            t: (v - x[i]) * self.inv_w[i],
         }
+    }
+}
+
+impl Axis {
+    /// [`Axis::bracket_inside`] on four lanes, branch-free, for an equally spaced axis
+    /// (`uniform` = (x₀, 1/Δx)) and `v` in [x₀, x_last]: the same brackets.
+    #[inline(always)]
+    fn bracket_uniform_lanes(&self, v: &[f64; 4], x0: f64, inv_dx: f64) -> ([usize; 4], [f64; 4]) {
+        let x = &self.x;
+        let n = x.len();
+        let (mut idx, mut t) = ([0usize; 4], [0.0; 4]);
+        for l in 0..4 {
+            let i0 = (((v[l] - x0) * inv_dx) as usize).min(n - 2);
+            let dec = (v[l] < x[i0]) & (i0 > 0);
+            let inc = !dec & (v[l] >= x[i0 + 1]) & (i0 + 2 < n);
+            let i = i0 + inc as usize - dec as usize;
+            idx[l] = i;
+            t[l] = (v[l] - x[i]) * self.inv_w[i];
+        }
+        (idx, t)
+    }
+
+    /// [`Axis::bracket`] on four lanes for an equally spaced axis and `v` not NaN: clamped
+    /// to the ends, then [`Axis::bracket_uniform_lanes`]; the same brackets.
+    #[inline(always)]
+    fn bracket_clamped_lanes(&self, v: &[f64; 4], x0: f64, inv_dx: f64) -> ([usize; 4], [f64; 4]) {
+        let last = self.x[self.x.len() - 1];
+        let vc: [f64; 4] = std::array::from_fn(|l| v[l].max(x0).min(last));
+        let (idx, mut t) = self.bracket_uniform_lanes(&vc, x0, inv_dx);
+        for l in 0..4 {
+            t[l] = if v[l] >= last { 1.0 } else { t[l] };
+        }
+        (idx, t)
     }
 }
 
@@ -417,6 +453,26 @@ impl Airfoil {
         if !inside {
             for l in 0..4 {
                 (cl[l], cd[l]) = self.cl_cd(alpha[l], mach[l]);
+            }
+            return (cl, cd);
+        }
+        if let (Some((xa0, xa_inv)), Some((ym0, ym_inv))) =
+            (self.lift.xa.uniform, self.lift.ya.uniform)
+        {
+            // both axes equally spaced (SC1095): branch-free on the four lanes
+            let (ia, ta) = self.lift.xa.bracket_uniform_lanes(&a, xa0, xa_inv);
+            let (im, tm) = self.lift.ya.bracket_clamped_lanes(mach, ym0, ym_inv);
+            let ny = self.lift.ya.x.len();
+            let (zl, zd) = (&self.lift.z, &self.drag.z);
+            for l in 0..4 {
+                let k = ia[l] * ny + im[l];
+                let bil = |z: &[f64]| {
+                    let lo = lerp(z[k], z[k + 1], tm[l]);
+                    let hi = lerp(z[k + ny], z[k + ny + 1], tm[l]);
+                    lerp(lo, hi, ta[l])
+                };
+                cl[l] = bil(zl);
+                cd[l] = bil(zd);
             }
             return (cl, cd);
         }
