@@ -737,11 +737,22 @@ pub fn pitt_peters(
     let lam = nu[0] - mu.z;
     let vt = (mu_xy * mu_xy + lam * lam).sqrt().max(1e-3);
     let vm = ((mu_xy * mu_xy + lam * (lam + nu[0])) / vt).max(1e-3);
-    let chi = mu_xy.atan2(lam).clamp(0.0, std::f64::consts::FRAC_PI_2);
-    let x = (0.5 * chi).tan();
-    // rotate the harmonics into the wind-shaft frame (ψ from downstream)
-    let bw = if mu_xy > 1e-6 { mu.y.atan2(mu.x) } else { 0.0 };
-    let (sb, cb) = bw.sin_cos();
+    // X = tan(χ/2), χ = atan2(μ_xy, λ) clamped to [0, π/2]: by the half-angle formula
+    // sin χ/(1 + cos χ) = μ_xy/(|(μ_xy, λ)| + λ) for λ > 0, 1 for χ ≥ π/2
+    let x = if lam > 0.0 {
+        mu_xy / ((mu_xy * mu_xy + lam * lam).sqrt() + lam)
+    } else if mu_xy > 0.0 || lam < 0.0 {
+        1.0
+    } else {
+        (0.5 * mu_xy.atan2(lam).clamp(0.0, std::f64::consts::FRAC_PI_2)).tan()
+    };
+    // rotate the harmonics into the wind-shaft frame (ψ from downstream): the sine and
+    // cosine of the wind azimuth atan2(μ_y, μ_x)
+    let (sb, cb) = if mu_xy > 1e-6 {
+        (mu.y / mu_xy, mu.x / mu_xy)
+    } else {
+        (0.0, 1.0)
+    };
     let nw = [nu[0], cb * nu[1] + sb * nu[2], -sb * nu[1] + cb * nu[2]];
     // L⁻¹ ν_W (docs/physics-sm1.md §4)
     let k = 15.0 * std::f64::consts::PI / 64.0 * x;
