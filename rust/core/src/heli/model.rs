@@ -21,7 +21,9 @@ use super::main_rotor::{
     RotorBlades, SectionAero,
 };
 use super::tail_rotor::{tail_rotor, TailRotorParams};
-use crate::math::{dcm_body_to_ned, euler_rates, put3, v3, M3, V3};
+#[cfg(test)]
+use crate::math::dcm_body_to_ned;
+use crate::math::{dcm_from_sin_cos, euler_rates_sin_cos, put3, v3, M3, V3};
 use crate::rk4::OdeSystem;
 
 pub const N_STATES: usize = 25;
@@ -149,7 +151,9 @@ pub fn heli_rhs<A: SectionAero>(
     let v = v3(x, 0);
     let w = v3(x, 3);
     let (phi, theta, psi) = (x[6], x[7], x[8]);
-    let t_ib = dcm_body_to_ned(phi, theta, psi);
+    // one sin_cos per Euler angle, shared by T_IB and the Euler rates
+    let (sc_phi, sc_theta) = (phi.sin_cos(), theta.sin_cos());
+    let t_ib = dcm_from_sin_cos(sc_phi, sc_theta, psi.sin_cos());
     let t_bi = t_ib.transpose();
     let g_b = t_bi * V3::new(0.0, 0.0, p.gravity);
     let v_air = v - t_bi * inp.wind;
@@ -300,7 +304,7 @@ pub fn heli_rhs<A: SectionAero>(
     } else {
         put3(dx, 0, &V3::new(a[0], a[1], a[2]));
         put3(dx, 3, &V3::new(a[3], a[4], a[5]));
-        put3(dx, 6, &euler_rates(phi, theta, &w));
+        put3(dx, 6, &euler_rates_sin_cos(sc_phi, sc_theta, &w));
         put3(dx, 9, &(t_ib * v));
     }
     dx[I_BDOT..I_BDOT + NB].copy_from_slice(&a[6..6 + NB]);
