@@ -23,6 +23,8 @@ struct Axis {
     x: Vec<f64>,
     /// (x0, 1/Δx) when the breakpoints are equally spaced.
     uniform: Option<(f64, f64)>,
+    /// 1/(x[i+1] − x[i]) per interval (a product instead of a division per look-up).
+    inv_w: Vec<f64>,
 }
 
 impl Axis {
@@ -53,10 +55,11 @@ impl Axis {
         } else {
             None
         };
-        Ok(Self { x, uniform })
+        let inv_w = x.windows(2).map(|w| 1.0 / (w[1] - w[0])).collect();
+        Ok(Self { x, uniform, inv_w })
     }
 
-    #[inline]
+    #[inline(always)]
     fn bracket(&self, v: f64) -> Bracket {
         let x = &self.x;
         let n = x.len();
@@ -84,8 +87,64 @@ impl Axis {
         }
         Bracket {
             i,
-            t: (v - x[i]) / (x[i + 1] - x[i]),
+            t: (v - x[i]) * self.inv_w[i],
         }
+    }
+}
+
+impl Axis {
+    /// [`Axis::bracket`] for `v` known to lie in [x₀, x_last] (not NaN): the same bracket,
+    /// without the end tests.
+    #[inline(always)]
+    fn bracket_inside(&self, v: f64) -> Bracket {
+        let x = &self.x;
+        let n = x.len();
+        let mut i = match self.uniform {
+            Some((x0, inv_dx)) => (((v - x0) * inv_dx) as usize).min(n - 2),
+            None => (x.partition_point(|&xi| xi <= v) - 1).min(n - 2),
+        };
+        if v < x[i] && i > 0 {
+            i -= 1;
+        } else if v >= x[i + 1] && i + 2 < n {
+            i += 1;
+        }
+        Bracket {
+            i,
+            t: (v - x[i]) * self.inv_w[i],
+        }
+    }
+}
+
+impl Axis {
+    /// [`Axis::bracket_inside`] on four lanes, branch-free, for an equally spaced axis
+    /// (`uniform` = (x₀, 1/Δx)) and `v` in [x₀, x_last]: the same brackets.
+    #[inline(always)]
+    fn bracket_uniform_lanes(&self, v: &[f64; 4], x0: f64, inv_dx: f64) -> ([usize; 4], [f64; 4]) {
+        let x = &self.x;
+        let n = x.len();
+        let (mut idx, mut t) = ([0usize; 4], [0.0; 4]);
+        for l in 0..4 {
+            let i0 = (((v[l] - x0) * inv_dx) as usize).min(n - 2);
+            let dec = (v[l] < x[i0]) & (i0 > 0);
+            let inc = !dec & (v[l] >= x[i0 + 1]) & (i0 + 2 < n);
+            let i = i0 + inc as usize - dec as usize;
+            idx[l] = i;
+            t[l] = (v[l] - x[i]) * self.inv_w[i];
+        }
+        (idx, t)
+    }
+
+    /// [`Axis::bracket`] on four lanes for an equally spaced axis and `v` not NaN: clamped
+    /// to the ends, then [`Axis::bracket_uniform_lanes`]; the same brackets.
+    #[inline(always)]
+    fn bracket_clamped_lanes(&self, v: &[f64; 4], x0: f64, inv_dx: f64) -> ([usize; 4], [f64; 4]) {
+        let last = self.x[self.x.len() - 1];
+        let vc: [f64; 4] = std::array::from_fn(|l| v[l].max(x0).min(last));
+        let (idx, mut t) = self.bracket_uniform_lanes(&vc, x0, inv_dx);
+        for l in 0..4 {
+            t[l] = if v[l] >= last { 1.0 } else { t[l] };
+        }
+        (idx, t)
     }
 }
 
@@ -277,13 +336,13 @@ impl Table2 {
 
     /// Locate (x, y) once, to evaluate several tables on the same grid with
     /// [`Table2::eval_located`].
-    #[inline]
+    #[inline(always)]
     pub fn locate(&self, x: f64, y: f64) -> (Bracket, Bracket) {
         (self.xa.bracket(x), self.ya.bracket(y))
     }
 
     /// Bilinear value at a located point (of this table or one with the same breakpoints).
-    #[inline]
+    #[inline(always)]
     pub fn eval_located(&self, at: &(Bracket, Bracket)) -> f64 {
         let (bx, by) = at;
         let ny = self.ya.x.len();
@@ -300,7 +359,7 @@ impl Table2 {
 pub const SC1095_MACH: [f64; 11] = [0.0, 0.1, 0.2, 0.3, 0.4, 0.5, 0.6, 0.7, 0.8, 0.9, 1.0];
 
 /// Wrap an angle [deg] to (−180, 180].
-#[inline]
+#[inline(always)]
 pub fn wrap_deg(a: f64) -> f64 {
     let w = a - 360.0 * ((a + 180.0) / 360.0).floor();
     if w <= -180.0 {
@@ -376,8 +435,60 @@ impl Airfoil {
         Self::new(lift, drag, full)
     }
 
+    /// [`Airfoil::cl_cd`] at four (α, Mach) pairs: the same values. When all four α are
+    /// inside the C81 range (the usual case), one location per lane serves both tables and
+    /// the wrap to (−180°, 180°] is skipped where it is the identity (|α| < 180°).
+    #[inline(always)]
+    pub fn cl_cd_lanes(&self, alpha: &[f64; 4], mach: &[f64; 4]) -> ([f64; 4], [f64; 4]) {
+        let xs = self.lift.x();
+        let (lo, hi) = (xs[0], xs[xs.len() - 1]);
+        let mut a = [0.0; 4];
+        let mut inside = self.same_grid && xs.len() >= 2;
+        for l in 0..4 {
+            let d = alpha[l].to_degrees();
+            a[l] = if d.abs() < 180.0 { d } else { wrap_deg(d) };
+            inside &= a[l] >= lo && a[l] <= hi;
+        }
+        let (mut cl, mut cd) = ([0.0; 4], [0.0; 4]);
+        if !inside {
+            for l in 0..4 {
+                (cl[l], cd[l]) = self.cl_cd(alpha[l], mach[l]);
+            }
+            return (cl, cd);
+        }
+        if let (Some((xa0, xa_inv)), Some((ym0, ym_inv))) =
+            (self.lift.xa.uniform, self.lift.ya.uniform)
+        {
+            // both axes equally spaced (SC1095): branch-free on the four lanes
+            let (ia, ta) = self.lift.xa.bracket_uniform_lanes(&a, xa0, xa_inv);
+            let (im, tm) = self.lift.ya.bracket_clamped_lanes(mach, ym0, ym_inv);
+            let ny = self.lift.ya.x.len();
+            let (zl, zd) = (&self.lift.z, &self.drag.z);
+            for l in 0..4 {
+                let k = ia[l] * ny + im[l];
+                let bil = |z: &[f64]| {
+                    let lo = lerp(z[k], z[k + 1], tm[l]);
+                    let hi = lerp(z[k + ny], z[k + ny + 1], tm[l]);
+                    lerp(lo, hi, ta[l])
+                };
+                cl[l] = bil(zl);
+                cd[l] = bil(zd);
+            }
+            return (cl, cd);
+        }
+        for l in 0..4 {
+            let at = (
+                self.lift.xa.bracket_inside(a[l]),
+                self.lift.ya.bracket(mach[l]),
+            );
+            cl[l] = self.lift.eval_located(&at);
+            cd[l] = self.drag.eval_located(&at);
+        }
+        (cl, cd)
+    }
+
     /// Lift and drag coefficients at angle of attack `alpha` [rad] and Mach number `mach`.
-    #[inline]
+    #[inline(always)]
     pub fn cl_cd(&self, alpha: f64, mach: f64) -> (f64, f64) {
         let a = wrap_deg(alpha.to_degrees());
         let xs = self.lift.x();
