@@ -150,12 +150,15 @@ class Sm2Model:
         implicit; fixed-length cable only)."""
     def simulate_batch(
         self, x0: _F, steps: Steps, paths: Sequence[Path], inputs: Sm2Inputs, threads: int = 0,
-        integrator: str = "rk4",
+        integrator: str = "rk4", start_steps: Sequence[int] | None = None,
     ) -> list[Trajectory]:
         """One forward simulation per path over the same schedule, in parallel (rayon) with
         the GIL released: ``x0`` (1 x n) shared or (len(paths) x n). Each trajectory is
         bit-identical to :meth:`simulate` with the same arguments. ``threads``: 0 for rayon's
-        global pool (``RAYON_NUM_THREADS``, else the cores), else that many workers."""
+        global pool (``RAYON_NUM_THREADS``, else the cores), else that many workers.
+        ``start_steps`` (one per path): run i continues from that step, its ``x0`` row the
+        state after it; its samples begin with the next step's (bit-identical to the tail of
+        the full run from the state it had there)."""
     def simulate_cable(self, x0: _F, steps: Steps, ends: CableEnds) -> Trajectory:
         """The cable alone (6(N-1) states) with its ends prescribed. Outputs (n_s x 6): the
         force of the cable on its top end and on its bottom end, NED [N]."""

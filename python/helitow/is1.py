@@ -261,15 +261,43 @@ class _Horizon:
             return None, None, None
         return run.samples[:, self.sonar_xy], run.samples, run.outputs
 
-    def batch(self, pfs, sensitivity: bool):
+    def batch(self, pfs, sensitivity: bool, starts=None):
         """The trajectories along each flat knot vector of pfs, in one parallel batch on the
-        full model or (``sensitivity``) the sensitivity model."""
+        full model or (``sensitivity``) the sensitivity model. ``starts``: (sample index,
+        state) per run, each run continuing from that sample of the full model's prediction
+        (the state after it; index 0: the initial state), its samples from the next."""
         mods = self.mods
         model, x0, steps = ((mods.jac, self.xs_jac, self.steps_jac) if sensitivity
                             else (mods.model, self.xs, self.steps))
         self.memo.n_pred += len(pfs)
-        return model.simulate_batch(x0[None, :], steps, [self._path(q) for q in pfs],
-                                    mods.inputs, mods.threads, mods.integrator)
+        paths = [self._path(q) for q in pfs]
+        if starts is None:
+            return model.simulate_batch(x0[None, :], steps, paths, mods.inputs, mods.threads,
+                                        mods.integrator)
+        spd = int(round(self.opt.dt / mods.dt))
+        x0s = np.array([x for _, x in starts])
+        return model.simulate_batch(x0s, steps, paths, mods.inputs, mods.threads,
+                                    mods.integrator, [i * spd for i, _ in starts])
+
+    def _first_change(self, j: int) -> int:
+        """The samples (at δt, 2δt, ...) that knot value j of the flat vector cannot move:
+        its hat function is zero up to the knot before (the path, built from the sampled
+        velocities, is the same there bit for bit)."""
+        kk = j // 2
+        if kk == 0:
+            return 0
+        return min(self.m, int(round(self.knots[kk - 1] / self.opt.dt)))
+
+    def _truncated(self, pf, smp):
+        """The forward-perturbed predictions of every knot value, each started where its
+        path leaves the prediction ``smp`` along pf (full model only): (runs, first
+        sample index of each)."""
+        starts = []
+        for j in range(self.npar):
+            i0 = self._first_change(j)
+            starts.append((i0, self.xs if i0 == 0 else smp[i0 - 1]))
+        runs = self.batch(self.perturbed(pf), False, starts)
+        return runs, [i for i, _ in starts]
 
     def perturbed(self, pf, sign=1.0, cols=None):
         fd = self.opt.is1_fd_step
@@ -280,12 +308,17 @@ class _Horizon:
             out.append(q)
         return out
 
-    def jacobian(self, pf, y, runs=None):
+    def jacobian(self, pf, y, runs=None, smp=None):
         """Forward differences of the predicted sonar xy in each knot value (backward where
         the forward prediction diverged). ``runs``: the forward predictions if already
-        made (on the full model). On a coarse sensitivity model the differences are taken
-        against its own prediction along pf."""
+        made (on the full model). ``smp``: the full model's samples along pf; with them
+        each forward prediction starts where its knot can first move the path (the samples
+        before are those of pf, the differences zero). On a coarse sensitivity model the
+        differences are taken against its own prediction along pf."""
         xy, fd = self.sonar_xy, self.opt.is1_fd_step
+        first = [0] * self.npar
+        if runs is None and smp is not None and self.mods.jac_stride == 1:
+            runs, first = self._truncated(pf, smp)
         if runs is None:
             if self.mods.jac_stride == 1:
                 runs = self.batch(self.perturbed(pf), False)
@@ -300,30 +333,25 @@ class _Horizon:
         cols = [j for j, r in enumerate(runs) if r.failure is not None]
         back = dict(zip(cols, self.batch(self.perturbed(pf, -1.0, cols),
                                          self.mods.jac_stride > 1))) if cols else {}
-        jac = np.empty((2 * self.m, self.npar))
+        jac = np.zeros((2 * self.m, self.npar))
         for j in range(self.npar):
             r, h = (back[j], -fd) if j in back else (runs[j], fd)
+            i0 = 0 if j in back else first[j]
             if r.failure is not None:
                 raise InverseError(f"IS1 (rhgn) at t = {self.t:.1f} s: the SM2 prediction "
                                    f"diverged in the sensitivity", step="IS1", hint=_DIVERGED)
-            jac[:, j] = (r.samples[:, xy] - y).reshape(-1) / h
+            jac[2 * i0:, j] = (r.samples[:, xy] - y[i0:]).reshape(-1) / h
         self.memo.n_jac += 1
         return jac
 
     def start(self, pf, need_jac: bool):
         """The prediction along the warm start pf, and the sensitivity there if
-        ``need_jac`` (in one batch with it on the full model)."""
-        if need_jac and self.mods.jac_stride == 1:
-            runs = self.batch([pf, *self.perturbed(pf)], False)
-            r0 = runs[0]
-            if r0.failure is not None:
-                return None, None, None, None
-            y = r0.samples[:, self.sonar_xy]
-            return y, r0.samples, r0.outputs, self.jacobian(pf, y, runs[1:])
+        ``need_jac`` (on the full model its perturbed predictions start from this one's
+        samples, :meth:`jacobian`)."""
         y, smp, aux = self.predict(pf)
         if y is None or not need_jac:
             return y, smp, aux, None
-        return y, smp, aux, self.jacobian(pf, y)
+        return y, smp, aux, self.jacobian(pf, y, smp=smp)
 
 
 def rhgn_step(model, t: float, xs: np.ndarray, rj: np.ndarray, cfg, man, opt, dt_sm2: float,
@@ -411,7 +439,7 @@ def _lm_solve(hz: _Horizon, reg, reg_res, pf, pred, jac, fresh: bool) -> RhgnSte
                     accepted = True
                     break
             if not fresh:
-                jac = hz.jacobian(pf, y)
+                jac = hz.jacobian(pf, y, smp=smp)
                 fresh, memo.jac_age = True, 0
                 break  # re-form the normal equations with the fresh sensitivity
             mu *= 4.0

@@ -27,11 +27,11 @@
 //! rigid translation is zero, so a steady tow is reproduced exactly (a fixed point of the
 //! map). The sonar rows of f_I are zero: its stage values are explicit, and the joint's
 //! motion enters the solve as known data.
-use crate::cable::{element_drag, DragModel};
-use crate::math::{put3, v3, M3, V3};
+use crate::cable::{cable_rhs, eta_from_half_tangent, f_q, DragModel};
+use crate::math::{put3, sign0, v3, M3, V3};
 use crate::sim::{Batch, Run, Stepper, Steps};
-use crate::sm2::Sm2System;
-use crate::sonar::joint_motion;
+use crate::sm2::{sm2_rhs_kin, Sm2Input, Sm2System};
+use crate::sonar::{sonar_kinematics, SonarKin};
 use crate::OdeSystem;
 
 /// γ = 1 − 1/√2, the SDIRK diagonal (L-stable, stiffly accurate).
@@ -48,10 +48,46 @@ struct EndMotion {
     vn: V3,
 }
 
-fn end_motion(sys: &Sm2System, t: f64, x: &[f64]) -> EndMotion {
-    let (r0, v0) = sys.path.eval(t);
-    let (rn, vn, _) = joint_motion(&x[sys.params.cable.n_states()..], &sys.params.sonar);
-    EndMotion { r0, v0, rn, vn }
+/// What a stage's right-hand side and its implicit solve share: SM2's input at the stage
+/// time (the suspension point's motion) and the sonar's kinematics at the stage state
+/// (its rows are explicit, final before the solve), each computed once per stage.
+#[derive(Clone, Copy)]
+struct Stage {
+    inp: Sm2Input,
+    kin: SonarKin,
+}
+
+impl Stage {
+    fn at(sys: &Sm2System, t: f64, x: &[f64]) -> Self {
+        Stage {
+            inp: sys.input_at(t),
+            kin: sonar_kinematics(&x[sys.params.cable.n_states()..], &sys.params.sonar),
+        }
+    }
+
+    fn ends(&self) -> EndMotion {
+        EndMotion {
+            r0: self.inp.r0,
+            v0: self.inp.v0,
+            rn: self.kin.joint_r,
+            vn: self.kin.joint_v,
+        }
+    }
+
+    /// SM2's right-hand side at this stage's state `x` (bit-identical to `sys.rhs`).
+    fn rhs(&self, sys: &mut Sm2System, x: &[f64], dx: &mut [f64]) {
+        let p = &sys.params;
+        let inp = &self.inp;
+        sys.last = sm2_rhs_kin(
+            p.cable.n_states(),
+            x,
+            inp,
+            &self.kin,
+            p,
+            dx,
+            |xc, e, dxc| cable_rhs(xc, e, &inp.fluid, &p.cable, &p.env, dxc),
+        );
+    }
 }
 
 /// Wet fraction of an element with end depths `za`, `zb` (z down), as in the cable's
@@ -66,17 +102,53 @@ fn wet_fraction(za: f64, zb: f64) -> f64 {
     }
 }
 
-/// ∂f_h/∂v_r of [`element_drag`] by forward differences (step 1e-7 of the speed scale).
+/// ∂f_h/∂v_r of [`element_drag`], analytic (checked against central differences in the
+/// tests). Where |v_n| = 0 the derivative of |v_n| is taken as zero (its subgradient), and
+/// at v_r = 0 the Jacobian is zero, as the drag is quadratic there.
 fn drag_jacobian(vr: &V3, q: &V3, k: f64, model: DragModel) -> M3 {
-    let f0 = element_drag(vr, q, k, model);
-    let dv = 1e-7 * vr.norm().max(1e-3);
-    let mut j = M3::zeros();
-    for c in 0..3 {
-        let mut v = *vr;
-        v[c] += dv;
-        j.set_column(c, &((element_drag(&v, q, k, model) - f0) / dv));
+    let vq = vr.dot(q);
+    let vn = vr - q * vq;
+    let vn_norm = vn.norm();
+    let qq = q * q.transpose();
+    let pn = M3::identity() - qq;
+    // ∇|v_n| = v_n/|v_n| (unit normal), zero at |v_n| = 0
+    let n_hat = if vn_norm > 0.0 {
+        vn / vn_norm
+    } else {
+        V3::zeros()
+    };
+    match model {
+        DragModel::Normal => (pn * vn_norm + vn * n_hat.transpose()) * (-k),
+        DragModel::AblowSchechter => {
+            let v2 = vr.norm_squared();
+            if v2 <= 0.0 {
+                return M3::zeros();
+            }
+            let v = v2.sqrt();
+            let aq = vq.abs();
+            let sq = sign0(vq);
+            let den = v + aq;
+            let tau = vn_norm / den;
+            let eta = eta_from_half_tangent(tau);
+            // ∇v = v_r/v, ∇|v_q| = sign(v_q) q, ∇τ = (∇|v_n| − τ(∇v + ∇|v_q|))/(v + |v_q|)
+            let g_v = vr / v;
+            let g_aq = q * sq;
+            let g_tau = (n_hat - (g_v + g_aq) * tau) / den;
+            let deta = 2.0 / (1.0 + tau * tau);
+            let c_n = -k * (0.1 * v * (1.0 + tau) + 0.8 * vn_norm - 0.022 * aq);
+            let g_cq = (vr * (2.0 * f_q(eta)) + g_tau * (v2 * f_q_prime(eta) * deta)) * (-k * sq);
+            let g_cn =
+                (g_v * (0.1 * (1.0 + tau)) + g_tau * (0.1 * v) + n_hat * 0.8 - g_aq * 0.022) * (-k);
+            q * g_cq.transpose() + pn * c_n + vn * g_cn.transpose()
+        }
     }
-    j
+}
+
+/// dF_q/dη of [`f_q`].
+fn f_q_prime(eta: f64) -> f64 {
+    0.01 * (-0.3858
+        + eta
+            * (2.0 * 1.9159 + eta * (3.0 * -4.1615 + eta * (4.0 * 3.5064 + eta * (5.0 * -1.1873)))))
 }
 
 /// The ARS(2,3,2) stepper for [`Sm2System`], owning its buffers (allocated in `new`).
@@ -148,8 +220,9 @@ impl Ars232 {
             let eps_dot = (vb - va).dot(&q) / l0;
             let taut = if eps > 0.0 { ea / l0 } else { 0.0 };
             let force = (ea * eps.max(0.0) + cvd * eps_dot).max(0.0);
-            let k = qq * taut + (M3::identity() - qq) * (force / len);
-            let c = qq * (cvd / l0);
+            // K = (F/ℓ) I + (EA/ℓ0 − F/ℓ) q qᵀ, C = (C_vd/ℓ0) q qᵀ, S = (C + hγ K) hγ
+            let fl = force / len;
+            let k = M3::from_diagonal_element(fl) + qq * (taut - fl);
             // the water drag's Jacobian in the mid-point velocity, a quarter on each
             // (node, node) pair: ∂(½ f_h)/∂v_a = ¼ ∂f_h/∂v_m
             let wet = wet_fraction(ra.z, rb.z);
@@ -159,7 +232,8 @@ impl Ars232 {
             } else {
                 M3::zeros()
             };
-            let s = (c + k * hg) * hg;
+            let s = M3::from_diagonal_element(hg * hg * fl)
+                + qq * (hg * (cvd / l0) + hg * hg * (taut - fl));
             self.hk[e] = k * hg;
             self.ho[e] = s + jd * hg;
             self.hd[e] = s - jd * hg;
@@ -180,14 +254,21 @@ impl Ars232 {
     }
 
     /// Solve the implicit stage Y = X̂ + hγ f_I(Y) in place in `self.y` (holding X̂, its
-    /// sonar rows already final) at time `ts`, the splitting's state x_n being `x` with end
-    /// motion `en`; with `keep`, f_I(Y) is written into `fi2`.
+    /// sonar rows already final) with the stage's end motion `es`, the splitting's state
+    /// x_n being `x` with end motion `en`; with `keep`, f_I(Y) is written into `fi2`.
     #[allow(clippy::too_many_arguments)]
-    fn solve(&mut self, sys: &Sm2System, ts: f64, x: &[f64], en: &EndMotion, hg: f64, keep: bool) {
+    fn solve(
+        &mut self,
+        sys: &Sm2System,
+        es: &EndMotion,
+        x: &[f64],
+        en: &EndMotion,
+        hg: f64,
+        keep: bool,
+    ) {
         let p = &sys.params.cable;
         let n = p.n_elements;
         let m = p.node_mass();
-        let es = end_motion(sys, ts, &self.y);
         // End nodes: W given, D̂ = D − hγ W, so that K(D̂_o − D̂_i) + S(W_o − W_i) is the
         // element force for every node (inner nodes: D = D̂ + hγ W).
         let (w0, wn) = (es.v0 - en.v0, es.vn - en.vn);
@@ -243,16 +324,18 @@ impl Ars232 {
     /// One ARS(2,3,2) step of size `h` from time `t`, in place. No allocation.
     pub fn step(&mut self, sys: &mut Sm2System, t: f64, x: &mut [f64], h: f64) {
         let hg = h * GAMMA;
-        let en = end_motion(sys, t, x);
+        let s1 = Stage::at(sys, t, x);
+        let en = s1.ends();
         self.factor(sys, x, &en, hg);
         // stage 1: Y1 = x_n, f_I(Y1) = 0
-        sys.rhs(t, x, &mut self.f1);
+        s1.rhs(sys, x, &mut self.f1);
         // stage 2: X̂2 = x + hγ f_E(Y1)
         for ((y, xi), f) in self.y.iter_mut().zip(x.iter()).zip(&self.f1) {
             *y = xi + hg * f;
         }
-        self.solve(sys, t + hg, x, &en, hg, true);
-        sys.rhs(t + hg, &self.y, &mut self.f2);
+        let s2 = Stage::at(sys, t + hg, &self.y);
+        self.solve(sys, &s2.ends(), x, &en, hg, true);
+        s2.rhs(sys, &self.y, &mut self.f2);
         // stage 3: X̂3 = x + h[δ f_E1 + (1 − δ) f_E2 + (1 − γ) f_I2], f_E = f − f_I
         for (i, (y, xi)) in self.y.iter_mut().zip(x.iter()).enumerate() {
             *y = xi
@@ -260,8 +343,9 @@ impl Ars232 {
                     + (1.0 - DELTA) * self.f2[i]
                     + (DELTA - GAMMA) * self.fi2[i]);
         }
-        self.solve(sys, t + h, x, &en, hg, false);
-        sys.rhs(t + h, &self.y, &mut self.f3);
+        let s3 = Stage::at(sys, t + h, &self.y);
+        self.solve(sys, &s3.ends(), x, &en, hg, false);
+        s3.rhs(sys, &self.y, &mut self.f3);
         // x_{n+1} = x + h[(1 − γ) f(Y2) + γ f(Y3)] (b = (0, 1 − γ, γ) for both tableaus)
         for (i, xi) in x.iter_mut().enumerate() {
             *xi += h * ((1.0 - GAMMA) * self.f2[i] + GAMMA * self.f3[i]);
@@ -303,4 +387,52 @@ pub fn imex_batch(
     threads: usize,
 ) -> Result<ImexBatch, String> {
     Batch::with_steppers(systems, x0s, steps, threads, stepper)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::cable::element_drag;
+
+    /// Law: the analytic drag Jacobian is the derivative of [`element_drag`]: against
+    /// central differences (step 1e-6 m/s) within 1e-6 of the largest entry, for both
+    /// drag models, flows from nearly axial to nearly normal, of either sign along q (not
+    /// across v_q = 0, where the tangential drag jumps with sign v_q).
+    #[test]
+    fn drag_jacobian_is_the_derivative_of_the_drag() {
+        let k = 37.5;
+        let q = V3::new(0.3, -0.5, 0.81).normalize();
+        let flows = [
+            V3::new(4.0, 0.5, -1.0),
+            V3::new(-0.2, 1.5, 0.3),
+            q * 2.0 + V3::new(0.01, 0.02, 0.0),
+            q * -1.5 + V3::new(0.3, 0.0, 0.1),
+            V3::new(0.81, 0.0, -0.3).cross(&q) + q * 0.05,
+        ];
+        for model in [DragModel::AblowSchechter, DragModel::Normal] {
+            for vr in &flows {
+                let a = drag_jacobian(vr, &q, k, model);
+                let h = 1e-6;
+                let mut fd = M3::zeros();
+                for c in 0..3 {
+                    let (mut vp, mut vm) = (*vr, *vr);
+                    vp[c] += h;
+                    vm[c] -= h;
+                    let d = (element_drag(&vp, &q, k, model) - element_drag(&vm, &q, k, model))
+                        / (2.0 * h);
+                    fd.set_column(c, &d);
+                }
+                let scale = fd.amax();
+                assert!(scale > 1.0, "{model:?} {vr:?}");
+                assert!(
+                    (a - fd).amax() < 1e-6 * scale,
+                    "{model:?} at {vr:?}: {a} against {fd}"
+                );
+            }
+        }
+        assert_eq!(
+            drag_jacobian(&V3::zeros(), &q, k, DragModel::AblowSchechter),
+            M3::zeros()
+        );
+    }
 }

@@ -149,6 +149,23 @@ impl<S: Simulate, I: Stepper<S>> Run<S, I> {
         })
     }
 
+    /// Continue a trajectory from its step `k0`: the run's initial state is taken as the
+    /// state after step `k0` of the schedule, the steps before are neither taken nor
+    /// sampled (the samples start with step k0 + 1's). With the state a full run has after
+    /// step k0, the rest is bit-identical to that run's (the step times are t0 + k dt
+    /// alike). Errors if k0 exceeds the steps or the run has begun.
+    pub fn start_at(&mut self, k0: usize) -> Result<(), String> {
+        if k0 > self.steps.n_steps || self.traj.steps_done != 0 {
+            return Err(format!(
+                "start step {k0} beyond the {} steps, or the run has begun",
+                self.steps.n_steps
+            ));
+        }
+        self.traj.steps_done = k0;
+        self.traj.t_final = self.steps.t0 + k0 as f64 * self.steps.dt;
+        Ok(())
+    }
+
     /// True when every step is taken or a state went non-finite.
     pub fn finished(&self) -> bool {
         self.traj.failure.is_some() || self.traj.steps_done >= self.steps.n_steps
@@ -172,7 +189,7 @@ impl<S: Simulate, I: Stepper<S>> Run<S, I> {
             sample_every,
         } = self.steps;
         let tr = &mut self.traj;
-        let end = n_steps.min(tr.steps_done + max_steps);
+        let end = n_steps.min(tr.steps_done.saturating_add(max_steps));
         while tr.failure.is_none() && tr.steps_done < end {
             let k = tr.steps_done;
             self.sys.before_step(k);
@@ -278,6 +295,21 @@ impl<S: Simulate + Send, I: Stepper<S> + Send> Batch<S, I> {
             Some(p.map_err(|e| e.to_string())?)
         };
         Ok(Batch { runs, pool })
+    }
+
+    /// [`Run::start_at`] for each run: `starts[i]` for run i.
+    pub fn start_at(&mut self, starts: &[usize]) -> Result<(), String> {
+        if starts.len() != self.runs.len() {
+            return Err(format!(
+                "{} start steps for {} runs",
+                starts.len(),
+                self.runs.len()
+            ));
+        }
+        self.runs
+            .iter_mut()
+            .zip(starts)
+            .try_for_each(|(r, &k)| r.start_at(k))
     }
 
     /// The workers this batch runs on.
@@ -533,6 +565,48 @@ mod tests {
         }
         let two = vec![x0.as_slice(); 2];
         assert!(Batch::new(vec![mk(1.0)], &two, steps, 0).is_err());
+    }
+
+    /// Law: a run started at step k0 from a full run's state after step k0 continues it bit
+    /// for bit (samples, outputs, final state), alone and in a batch.
+    #[test]
+    fn a_run_started_midway_continues_the_full_run() {
+        let steps = Steps {
+            t0: 0.3,
+            dt: 0.005,
+            n_steps: 600,
+            sample_every: 20,
+        };
+        let s = sm2(6);
+        let x0 = hanging(&s);
+        let full = Run::new(sm2(6), &x0, steps).unwrap().run();
+        let n = full.n_states;
+        for k0 in [0usize, 20, 340, 600] {
+            let xk = if k0 == 0 {
+                x0.clone()
+            } else {
+                full.samples[(k0 / 20 - 1) * n..(k0 / 20) * n].to_vec()
+            };
+            let mut run = Run::new(sm2(6), &xk, steps).unwrap();
+            run.start_at(k0).unwrap();
+            let tail = run.run();
+            assert_eq!(tail.samples[..], full.samples[k0 / 20 * n..]);
+            assert_eq!(tail.outputs[..], full.outputs[k0 / 20 * 6..]);
+            assert_eq!(tail.t[..], full.t[k0 / 20..]);
+            assert_eq!(
+                (tail.x.clone(), tail.t_final),
+                (full.x.clone(), full.t_final)
+            );
+            let mut b = Batch::new(vec![sm2(6), sm2(6)], &[&x0, &xk], steps, 2).unwrap();
+            b.start_at(&[0, k0]).unwrap();
+            let both = b.run();
+            assert_eq!(both[0], full);
+            assert_eq!(both[1], tail);
+        }
+        let mut run = Run::new(sm2(6), &x0, steps).unwrap();
+        assert!(run.start_at(601).is_err());
+        let mut b = Batch::new(vec![sm2(6)], &[&x0], steps, 1).unwrap();
+        assert!(b.start_at(&[0, 0]).is_err());
     }
 
     #[test]

@@ -5,7 +5,7 @@ use crate::cable::{cable_rhs, CableEnds, CableLoads, CableParams, Env, Fluid};
 use crate::math::V3;
 use crate::path::PointPath;
 use crate::rk4::OdeSystem;
-use crate::sonar::{joint_motion, sonar_rhs, SonarParams};
+use crate::sonar::{sonar_kinematics, sonar_rhs_kin, SonarKin, SonarParams};
 
 #[derive(Debug, Clone)]
 pub struct Sm2Params {
@@ -72,18 +72,33 @@ pub fn sm2_rhs_with(
     dx: &mut [f64],
     cable: impl FnOnce(&[f64], &CableEnds, &mut [f64]) -> CableLoads,
 ) -> Sm2Out {
+    let kin = sonar_kinematics(&x[nc..], &p.sonar);
+    sm2_rhs_kin(nc, x, inp, &kin, p, dx, cable)
+}
+
+/// [`sm2_rhs_with`] with the sonar's [`SonarKin`] at `x` given (bit-identical; for a
+/// stepper that needs the joint's motion itself, [`crate::imex`]).
+pub fn sm2_rhs_kin(
+    nc: usize,
+    x: &[f64],
+    inp: &Sm2Input,
+    kin: &SonarKin,
+    p: &Sm2Params,
+    dx: &mut [f64],
+    cable: impl FnOnce(&[f64], &CableEnds, &mut [f64]) -> CableLoads,
+) -> Sm2Out {
     let (xc, xs) = x.split_at(nc);
     let (dxc, dxs) = dx.split_at_mut(nc);
-    let (rn, vn, _) = joint_motion(xs, &p.sonar);
     let ends = CableEnds {
         r0: inp.r0,
         v0: inp.v0,
-        rn,
-        vn,
+        rn: kin.joint_r,
+        vn: kin.joint_v,
     };
     let loads = cable(xc, &ends, dxc);
-    sonar_rhs(
+    sonar_rhs_kin(
         xs,
+        kin,
         &loads.bottom,
         &inp.fluid.current,
         inp.theta_w,

@@ -4,7 +4,7 @@
 //! State (12): u_b, v_b, w_b [m/s] CG velocity in body axes; p_b, q_b, r_b [rad/s];
 //! phi, theta, psi [rad]; x_e, y_e, z_e [m] CG position in NED.
 use crate::cable::Env;
-use crate::math::{dcm_body_to_ned, dcm_from_sin_cos, euler_rates_sin_cos, put3, v3, M3, V3};
+use crate::math::{dcm_from_sin_cos, euler_rates_sin_cos, put3, v3, M3, V3};
 use crate::rk4::OdeSystem;
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
@@ -143,14 +143,40 @@ pub fn hydrodynamics(vr: &V3, w: &V3, rho: f64, theta_w: f64, p: &SonarParams) -
     (f, m)
 }
 
-/// Joint position and velocity in NED, and the body-to-NED DCM, from the sonar state.
+/// The sonar's attitude and joint kinematics at one state: (sin, cos) of φ, θ, ψ, the
+/// body-to-NED DCM and the joint's position and velocity in NED. Computed once per
+/// right-hand side and shared by the cable's bottom end and the sonar's equations.
+#[derive(Debug, Clone, Copy)]
+pub struct SonarKin {
+    pub sc_phi: (f64, f64),
+    pub sc_theta: (f64, f64),
+    pub dcm: M3,
+    pub joint_r: V3,
+    pub joint_v: V3,
+}
+
+/// [`SonarKin`] of the sonar state `x` (12).
 #[inline]
-pub fn joint_motion(x: &[f64], p: &SonarParams) -> (V3, V3, M3) {
-    let t_il = dcm_body_to_ned(x[6], x[7], x[8]);
+pub fn sonar_kinematics(x: &[f64], p: &SonarParams) -> SonarKin {
+    let (sc_phi, sc_theta) = (x[6].sin_cos(), x[7].sin_cos());
+    let t_il = dcm_from_sin_cos(sc_phi, sc_theta, x[8].sin_cos());
     let v = v3(x, 0);
     let w = v3(x, 3);
     let r = v3(x, 9);
-    (r + t_il * p.joint, t_il * (v + w.cross(&p.joint)), t_il)
+    SonarKin {
+        sc_phi,
+        sc_theta,
+        dcm: t_il,
+        joint_r: r + t_il * p.joint,
+        joint_v: t_il * (v + w.cross(&p.joint)),
+    }
+}
+
+/// Joint position and velocity in NED, and the body-to-NED DCM, from the sonar state.
+#[inline]
+pub fn joint_motion(x: &[f64], p: &SonarParams) -> (V3, V3, M3) {
+    let k = sonar_kinematics(x, p);
+    (k.joint_r, k.joint_v, k.dcm)
 }
 
 /// Sonar right-hand side. `tension`: force the cable exerts on the joint, NED [N];
@@ -164,9 +190,24 @@ pub fn sonar_rhs(
     env: &Env,
     dx: &mut [f64],
 ) {
-    // sin and cos of φ, θ once, for the DCM and the Euler rates
-    let (scf, sct) = (x[6].sin_cos(), x[7].sin_cos());
-    let t_il = dcm_from_sin_cos(scf, sct, x[8].sin_cos());
+    let k = sonar_kinematics(x, p);
+    sonar_rhs_kin(x, &k, tension, current, theta_w, p, env, dx)
+}
+
+/// [`sonar_rhs`] with the state's [`SonarKin`] given (bit-identical).
+#[allow(clippy::too_many_arguments)]
+#[inline]
+pub fn sonar_rhs_kin(
+    x: &[f64],
+    kin: &SonarKin,
+    tension: &V3,
+    current: &V3,
+    theta_w: f64,
+    p: &SonarParams,
+    env: &Env,
+    dx: &mut [f64],
+) {
+    let t_il = kin.dcm;
     let t_li = t_il.transpose();
     let v = v3(x, 0);
     let w = v3(x, 3);
@@ -183,7 +224,7 @@ pub fn sonar_rhs(
 
     let vdot = force / p.mass - w.cross(&v);
     let wdot = p.inertia_inv * (moment - w.cross(&(p.inertia * w)));
-    let edot = euler_rates_sin_cos(scf, sct, &w);
+    let edot = euler_rates_sin_cos(kin.sc_phi, kin.sc_theta, &w);
     let rdot = t_il * v;
     put3(dx, 0, &vdot);
     put3(dx, 3, &wdot);

@@ -466,7 +466,9 @@ impl Sm2Model {
     /// bit-identical to `simulate` with the same arguments. `threads`: 0 for rayon's global
     /// pool (`RAYON_NUM_THREADS`, else the cores), else a pool of that many workers.
     /// `integrator`: as in `simulate`.
-    #[pyo3(signature = (x0, steps, paths, inputs, threads=0, integrator="rk4"))]
+    /// `start_steps` (one per path): run i continues from step start_steps[i], `x0`'s row
+    /// being the state after it (`Run::start_at`: its samples begin with the next).
+    #[pyo3(signature = (x0, steps, paths, inputs, threads=0, integrator="rk4", start_steps=None))]
     #[allow(clippy::too_many_arguments)]
     fn simulate_batch(
         &self,
@@ -477,6 +479,7 @@ impl Sm2Model {
         inputs: PyRef<'_, Sm2Inputs>,
         threads: usize,
         integrator: &str,
+        start_steps: Option<Vec<usize>>,
     ) -> PyResult<Vec<Trajectory>> {
         let imex = imex_integrator(integrator)?;
         let systems = paths
@@ -490,10 +493,17 @@ impl Sm2Model {
             })
             .collect::<Vec<_>>();
         let (n, st) = (systems.len(), steps.0);
+        let starts = start_steps.unwrap_or_else(|| vec![0; n]);
         if imex {
-            return run_batch(py, n, x0, |x0s| imex_batch(systems, x0s, st, threads));
+            return run_batch(py, n, x0, |x0s| {
+                let mut b = imex_batch(systems, x0s, st, threads)?;
+                b.start_at(&starts).map(|_| b)
+            });
         }
-        run_batch(py, n, x0, |x0s| Batch::new(systems, x0s, st, threads))
+        run_batch(py, n, x0, |x0s| {
+            let mut b = Batch::new(systems, x0s, st, threads)?;
+            b.start_at(&starts).map(|_| b)
+        })
     }
 
     /// The cable alone (N − 1 inner nodes, 6(N−1) states) with its ends prescribed, like
