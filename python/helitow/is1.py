@@ -36,6 +36,7 @@ an :class:`Is1Step`.
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass, field
 
@@ -118,6 +119,18 @@ def _basis(tau: np.ndarray, knots: np.ndarray) -> np.ndarray:
     return b
 
 
+@functools.lru_cache(maxsize=16)
+def _grid(hor: float, m: int, k: int, h: float):
+    """The horizon's sample times τ (m+1), the knots (K+1), their hat functions at τ and
+    the trapezoid weights, read-only (the same for every step of a run)."""
+    tau = np.linspace(0.0, hor, m + 1)
+    knots = h * np.arange(k + 1)
+    out = (tau, knots, _basis(tau, knots), np.diff(tau))
+    for a in out:
+        a.flags.writeable = False
+    return out
+
+
 @dataclass
 class Is1Models:
     """The SM2 models of one rhgn IS1: ``model`` (the full one: residuals and the flown
@@ -175,24 +188,32 @@ def _coarse_state(xs: np.ndarray, n: int, stride: int) -> np.ndarray:
     return np.concatenate([nodes.reshape(-1), xs[6 * (n - 1):]])
 
 
+@functools.lru_cache(maxsize=16)
+def _reg_rows(smooth: float, rate: float, k: int, c: int) -> np.ndarray:
+    """The rows R of :func:`regularisation` (read-only, the same for every step)."""
+    npar = c * (k + 1)
+    rows = []
+    if smooth > 0 and k >= 1:
+        d = np.zeros((c * k, npar))
+        for j in range(k):
+            for q in range(c):
+                d[c * j + q, c * j + q] = -1.0
+                d[c * j + q, c * (j + 1) + q] = 1.0
+        rows.append(math.sqrt(smooth) * d)
+    if rate > 0:
+        rows.append(math.sqrt(rate) * np.eye(c, npar))
+    reg = np.vstack(rows) if rows else np.zeros((0, npar))
+    reg.flags.writeable = False
+    return reg
+
+
 def regularisation(opt, k: int, p_ref0: np.ndarray, channels: int = 2):
     """The rows R and the residual function pf -> R pf - d of the regularisation: the
     smoothing (knot to knot) and the rate (the first knot against ``p_ref0``, the previous
     plan's) terms on ``channels`` values per knot (flattened p: [p0a, p0c, p1a, p1c, ...];
     a third channel: depth control's actuator)."""
     c = channels
-    npar = c * (k + 1)
-    rows = []
-    if opt.is1_smooth > 0 and k >= 1:
-        d = np.zeros((c * k, npar))
-        for j in range(k):
-            for q in range(c):
-                d[c * j + q, c * j + q] = -1.0
-                d[c * j + q, c * (j + 1) + q] = 1.0
-        rows.append(math.sqrt(opt.is1_smooth) * d)
-    if opt.is1_rate > 0:
-        rows.append(math.sqrt(opt.is1_rate) * np.eye(c, npar))
-    reg = np.vstack(rows) if rows else np.zeros((0, npar))
+    reg = _reg_rows(float(opt.is1_smooth), float(opt.is1_rate), k, c)
     n_smooth = c * k if (opt.is1_smooth > 0 and k >= 1) else 0
 
     def reg_res(pf):
@@ -216,8 +237,7 @@ class _Horizon:
         self.hor, self.k, self.m = hor, k, int(round(hor / dt))
         self.npar = 2 * (k + 1)
         m = self.m
-        self.tau = np.linspace(0.0, hor, m + 1)
-        self.knots = h * np.arange(k + 1)
+        self.tau, self.knots, self.basis, self.w_trap = _grid(hor, m, k, h)
         n = cfg.cable.n_elements
         self.sonar_xy = sm2_layout(n).span("sonar.x_e", 2)
         self.sonar_xy_jac = sm2_layout(n // mods.jac_stride).span("sonar.x_e", 2)
@@ -232,23 +252,33 @@ class _Horizon:
             self.tgt += (opt.sonar_guidance_gain * self.tau[1:, None]
                          * np.asarray(sonar_error)[None, :])
         self.c, self.s = np.cos(psi_d), np.sin(psi_d)
-        self.basis = _basis(self.tau, self.knots)  # (m+1, K+1)
-        self.w_trap = np.diff(self.tau)
         self.sq = 1.0 / math.sqrt(m)
+        self._w_half = 0.5 * self.w_trap[:, None]
+        self._times = t + self.tau
+        self._last_plan: tuple | None = None  # (flat knot values, (positions, velocities))
 
     def plan(self, p):
-        """(positions (m+1, 3), velocities (m+1, 3)) of J along the knot values p."""
+        """(positions (m+1, 3), velocities (m+1, 3)) of J along the knot values p (the
+        last plan's arrays again if p is its knot values)."""
+        pf = np.ravel(p)
+        last = self._last_plan
+        if last is not None and np.array_equal(last[0], pf):
+            return last[1]
         m, c, s = self.m, self.c, self.s
-        a = self.basis @ p  # (m+1, 2): along, across
-        vel = np.column_stack([c * a[:, 0] - s * a[:, 1], s * a[:, 0] + c * a[:, 1],
-                               np.zeros(m + 1)])
-        seg = 0.5 * (vel[1:] + vel[:-1]) * self.w_trap[:, None]
-        pos = self.rj + np.vstack([np.zeros(3), np.cumsum(seg, axis=0)])
+        a = self.basis @ pf.reshape(self.k + 1, 2)  # (m+1, 2): along, across
+        vel = np.zeros((m + 1, 3))
+        vel[:, 0] = c * a[:, 0] - s * a[:, 1]
+        vel[:, 1] = s * a[:, 0] + c * a[:, 1]
+        seg = (vel[1:] + vel[:-1]) * self._w_half
+        pos = np.empty((m + 1, 3))
+        pos[0] = self.rj
+        pos[1:] = self.rj + np.cumsum(seg, axis=0)
+        self._last_plan = (pf.copy(), (pos, vel))
         return pos, vel
 
     def _path(self, pf):
-        pos, vel = self.plan(pf.reshape(self.k + 1, 2))
-        return _core.Path.hermite(self.t + self.tau, pos, vel)
+        pos, vel = self.plan(pf)
+        return _core.Path.hermite(self._times, pos, vel)
 
     def predict(self, pf):
         """(sonar xy (m, 2), samples, outputs) of the full model along the flat knot
