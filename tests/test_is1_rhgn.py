@@ -121,6 +121,47 @@ def test_a_batch_is_bit_identical_to_separate_predictions(cfg):
     assert _core.parallel_threads(3) == 3 and _core.parallel_threads() >= 1
 
 
+def test_the_truncated_sensitivity_is_the_full_finite_difference_one(cfg):
+    """The perturbed predictions of the rhgn sensitivity start where their knot first moves
+    the path (``simulate_batch(start_steps=...)``, the state from the unperturbed
+    prediction): the Jacobian is that of full forward differences (every prediction from
+    t), to rounding, its rows before each knot's support exactly zero; and a batch started
+    at a sample of a run continues that run bit for bit."""
+    import helitow._core as _core
+
+    man = maneuvers.turn90(speed=8.0, radius=200.0, straight=2.0)
+    tow = helitow.trim_tow(cfg, man.speed)
+    man = man.with_depth(tow.sonar_depth)
+    c = cfg.replace(sonar={"wing_incidence": tow.wing_incidence})
+    mods = is1.is1_models(c, man.max_speed)
+    hz = is1._Horizon(mods, 0.0, tow.state.copy(), tow.nodes[0].copy(), c, man, c.inverse,
+                      is1.RhgnMemo(), None)
+    rng = np.random.default_rng(3)
+    pf = np.tile([man.speed, 0.0], hz.k + 1) + 0.3 * rng.standard_normal(hz.npar)
+    y, smp, _ = hz.predict(pf)
+    full = hz.jacobian(pf, y, hz.batch(hz.perturbed(pf), False))
+    cut = hz.jacobian(pf, y, smp=smp)
+    assert np.abs(full).max() > 0.1
+    np.testing.assert_allclose(cut, full, rtol=0, atol=1e-9 * np.abs(full).max())
+    for j in range(hz.npar):
+        i0 = hz._first_change(j)
+        assert i0 == (0 if j < 4 else (j // 2 - 1) * int(round(hz.knots[1] / c.inverse.dt)))
+        assert not np.any(cut[:2 * i0, j]) and np.any(cut[2 * i0:, j])
+    # the primitive: a run continued from sample i of another is its tail, bit for bit
+    i = 17
+    spd = int(round(c.inverse.dt / mods.dt))
+    runs = mods.model.simulate_batch(np.vstack([hz.xs, smp[i - 1]]), hz.steps,
+                                     [hz._path(pf)] * 2, mods.inputs, 2, mods.integrator,
+                                     [0, i * spd])
+    assert np.array_equal(runs[0].samples, smp)
+    assert np.array_equal(runs[1].samples, smp[i:])
+    assert np.array_equal(runs[1].x_final, runs[0].x_final)
+    with pytest.raises(ValueError, match="start step"):
+        mods.model.simulate_batch(hz.xs[None, :], hz.steps, [hz._path(pf)], mods.inputs, 1,
+                                  mods.integrator, [10 ** 6])
+    assert isinstance(runs[0], _core.Trajectory)
+
+
 def test_is1_sm2_step_is_below_the_stable_step_and_divides_dt(cfg):
     for n, top in ((6, 0.0), (6, 0.01), (24, 0.01), (6, 0.001)):
         c = cfg.replace(cable={"n_elements": n}, inverse={"is1_max_step": top})
