@@ -2,6 +2,8 @@
 it converges at low speed where the seed's kinematic update diverges (issue 10), and a
 failure is reported as a numerical one. Short cases (the first 20 s of a 5 m/s turn)."""
 
+import math
+
 import helitow
 import numpy as np
 import pytest
@@ -160,6 +162,23 @@ def test_the_truncated_sensitivity_is_the_full_finite_difference_one(cfg):
         mods.model.simulate_batch(hz.xs[None, :], hz.steps, [hz._path(pf)], mods.inputs, 1,
                                   mods.integrator, [10 ** 6])
     assert isinstance(runs[0], _core.Trajectory)
+
+
+def test_the_imex_step_falls_with_speed_and_divides_dt(cfg):
+    """IS1's IMEX step: the largest dividing δt below is1_imex_step and is1_imex_travel / V
+    (the explicit part's stability limit falls like 1/V)."""
+    opt = cfg.inverse
+    steps = []
+    for v in (3.0, 5.0, 8.0, 10.0, 14.0, 15.0, 20.0):
+        h = is1.is1_models(cfg, v).dt
+        k = opt.dt / h
+        assert abs(k - round(k)) < 1e-9 and h <= opt.is1_imex_step + 1e-12
+        assert v * h <= opt.is1_imex_travel + 1e-12
+        # the largest such: one step fewer per δt would break a bound
+        h_up = opt.dt / (round(k) - 1) if round(k) > 1 else math.inf
+        assert h_up > min(opt.is1_imex_step, opt.is1_imex_travel / v)
+        steps.append(h)
+    assert steps == sorted(steps, reverse=True) and steps[0] > steps[-1]
 
 
 def test_is1_sm2_step_is_below_the_stable_step_and_divides_dt(cfg):

@@ -309,9 +309,11 @@ class Inverse:
     rayon workers for the batched predictions (0: rayon's default, RAYON_NUM_THREADS or
     the cores); is1_integrator: the rhgn predictions' SM2 integrator, "rk4" (at the step
     above) or "imex" (ARS(2,3,2), helitow_core::imex) at the largest step dividing dt
-    below is1_imex_step [s]. depth_control: what tracks the maneuver's depth profile
-    ("none": the wing fixed at its trim incidence; "wing": the sonar's wing incidence;
-    "winch": the pay-out rate of the winch; "altitude": the helicopter's climb rate),
+    below is1_imex_step [s] and is1_imex_travel / V [s] (V the maneuver's top speed: the
+    explicit part's stability limit falls with speed). depth_control: what tracks the
+    maneuver's depth profile ("none": the wing fixed at its trim incidence; "wing": the
+    sonar's wing incidence; "winch": the pay-out rate of the winch; "altitude": the
+    helicopter's climb rate),
     IS1's third knot channel, its depth residual weighted by is1_depth_weight."""
 
     dt: float = _f(">0", "s")
@@ -350,6 +352,7 @@ class Inverse:
     is1_threads: int = _f("int>=0<=1024")
     is1_integrator: str = _f("choice:rk4,imex")
     is1_imex_step: float = _f(">0", "s")
+    is1_imex_travel: float = _f(">0", "m")
     # depth control (docs/depth-control.md): "none" (the wing fixed at its trim incidence,
     # the depth an outcome), "wing", "winch" or "altitude" (IS1's third pseudo-control)
     depth_control: str = _f("choice:none,wing,winch,altitude")

@@ -51,7 +51,8 @@ from .states import sm2_layout
 from .tow import sm2_model
 
 __all__ = ["METHODS", "Is1", "Is1Models", "Is1Rhgn", "Is1State", "Is1Step", "is1_models",
-           "is1_solver", "is1_step_size", "RhgnMemo", "RhgnStep", "rhgn_step", "rhgn_horizon"]
+           "is1_solver", "is1_step_size", "imex_step", "RhgnMemo", "RhgnStep", "rhgn_step",
+           "rhgn_horizon"]
 
 _DIVERGED = "the SM2 step may be too large for this cable: lower simulation.dt"
 
@@ -170,13 +171,21 @@ def is1_models(config: Config, speed: float, dt_sm2: float | None = None) -> Is1
                           f"a divisor >= 2 of cable.n_elements = {n}")
     model, integ = sm2_model(config), opt.is1_integrator
     if integ == "imex" and dt_sm2 is None:
-        dt = opt.dt / math.ceil(opt.dt / opt.is1_imex_step - 1e-9)
+        dt = opt.dt / math.ceil(opt.dt / imex_step(opt, speed) - 1e-9)
     if nc == n:
         return Is1Models(model, dt, model, dt, 1, inputs, opt.is1_threads, integ)
     coarse = config.replace(cable={"n_elements": nc})
     jac_dt = dt if integ == "imex" else is1_step_size(coarse, speed)
     return Is1Models(model, dt, sm2_model(coarse), jac_dt, n // nc, inputs, opt.is1_threads,
                      integ)
+
+
+def imex_step(opt, speed: float) -> float:
+    """The largest IMEX step of IS1's predictions at top speed ``speed`` [m/s]:
+    min(is1_imex_step, is1_imex_travel / speed) [s] (before rounding to divide δt). The
+    sonar's explicit hydrodynamic damping bounds the step like 1/V: ARS(2,3,2) diverged
+    at V h = 0.47 m (33.3 ms at 14 m/s) and is stable at 0.36 m (45 ms at 8 m/s)."""
+    return min(opt.is1_imex_step, opt.is1_imex_travel / max(speed, 1e-3))
 
 
 def _coarse_state(xs: np.ndarray, n: int, stride: int) -> np.ndarray:
