@@ -2,6 +2,8 @@
 it converges at low speed where the seed's kinematic update diverges (issue 10), and a
 failure is reported as a numerical one. Short cases (the first 20 s of a 5 m/s turn)."""
 
+import math
+
 import helitow
 import numpy as np
 import pytest
@@ -119,6 +121,64 @@ def test_a_batch_is_bit_identical_to_separate_predictions(cfg):
     with pytest.raises(ValueError, match="x0 must have 1 or 5 rows"):
         model.simulate_batch(np.vstack([x0, x0]), steps, paths, inp)
     assert _core.parallel_threads(3) == 3 and _core.parallel_threads() >= 1
+
+
+def test_the_truncated_sensitivity_is_the_full_finite_difference_one(cfg):
+    """The perturbed predictions of the rhgn sensitivity start where their knot first moves
+    the path (``simulate_batch(start_steps=...)``, the state from the unperturbed
+    prediction): the Jacobian is that of full forward differences (every prediction from
+    t), to rounding, its rows before each knot's support exactly zero; and a batch started
+    at a sample of a run continues that run bit for bit."""
+    import helitow._core as _core
+
+    man = maneuvers.turn90(speed=8.0, radius=200.0, straight=2.0)
+    tow = helitow.trim_tow(cfg, man.speed)
+    man = man.with_depth(tow.sonar_depth)
+    c = cfg.replace(sonar={"wing_incidence": tow.wing_incidence})
+    mods = is1.is1_models(c, man.max_speed)
+    hz = is1._Horizon(mods, 0.0, tow.state.copy(), tow.nodes[0].copy(), c, man, c.inverse,
+                      is1.RhgnMemo(), None)
+    rng = np.random.default_rng(3)
+    pf = np.tile([man.speed, 0.0], hz.k + 1) + 0.3 * rng.standard_normal(hz.npar)
+    y, smp, _ = hz.predict(pf)
+    full = hz.jacobian(pf, y, hz.batch(hz.perturbed(pf), False))
+    cut = hz.jacobian(pf, y, smp=smp)
+    assert np.abs(full).max() > 0.1
+    np.testing.assert_allclose(cut, full, rtol=0, atol=1e-9 * np.abs(full).max())
+    for j in range(hz.npar):
+        i0 = hz._first_change(j)
+        assert i0 == (0 if j < 4 else (j // 2 - 1) * int(round(hz.knots[1] / c.inverse.dt)))
+        assert not np.any(cut[:2 * i0, j]) and np.any(cut[2 * i0:, j])
+    # the primitive: a run continued from sample i of another is its tail, bit for bit
+    i = 17
+    spd = int(round(c.inverse.dt / mods.dt))
+    runs = mods.model.simulate_batch(np.vstack([hz.xs, smp[i - 1]]), hz.steps,
+                                     [hz._path(pf)] * 2, mods.inputs, 2, mods.integrator,
+                                     [0, i * spd])
+    assert np.array_equal(runs[0].samples, smp)
+    assert np.array_equal(runs[1].samples, smp[i:])
+    assert np.array_equal(runs[1].x_final, runs[0].x_final)
+    with pytest.raises(ValueError, match="start step"):
+        mods.model.simulate_batch(hz.xs[None, :], hz.steps, [hz._path(pf)], mods.inputs, 1,
+                                  mods.integrator, [10 ** 6])
+    assert isinstance(runs[0], _core.Trajectory)
+
+
+def test_the_imex_step_falls_with_speed_and_divides_dt(cfg):
+    """IS1's IMEX step: the largest dividing δt below is1_imex_step and is1_imex_travel / V
+    (the explicit part's stability limit falls like 1/V)."""
+    opt = cfg.inverse
+    steps = []
+    for v in (3.0, 5.0, 8.0, 10.0, 14.0, 15.0, 20.0):
+        h = is1.is1_models(cfg, v).dt
+        k = opt.dt / h
+        assert abs(k - round(k)) < 1e-9 and h <= opt.is1_imex_step + 1e-12
+        assert v * h <= opt.is1_imex_travel + 1e-12
+        # the largest such: one step fewer per δt would break a bound
+        h_up = opt.dt / (round(k) - 1) if round(k) > 1 else math.inf
+        assert h_up > min(opt.is1_imex_step, opt.is1_imex_travel / v)
+        steps.append(h)
+    assert steps == sorted(steps, reverse=True) and steps[0] > steps[-1]
 
 
 def test_is1_sm2_step_is_below_the_stable_step_and_divides_dt(cfg):

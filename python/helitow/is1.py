@@ -36,6 +36,7 @@ an :class:`Is1Step`.
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass, field
 
@@ -50,7 +51,8 @@ from .states import sm2_layout
 from .tow import sm2_model
 
 __all__ = ["METHODS", "Is1", "Is1Models", "Is1Rhgn", "Is1State", "Is1Step", "is1_models",
-           "is1_solver", "is1_step_size", "RhgnMemo", "RhgnStep", "rhgn_step", "rhgn_horizon"]
+           "is1_solver", "is1_step_size", "imex_step", "RhgnMemo", "RhgnStep", "rhgn_step",
+           "rhgn_horizon"]
 
 _DIVERGED = "the SM2 step may be too large for this cable: lower simulation.dt"
 
@@ -118,6 +120,18 @@ def _basis(tau: np.ndarray, knots: np.ndarray) -> np.ndarray:
     return b
 
 
+@functools.lru_cache(maxsize=16)
+def _grid(hor: float, m: int, k: int, h: float):
+    """The horizon's sample times τ (m+1), the knots (K+1), their hat functions at τ and
+    the trapezoid weights, read-only (the same for every step of a run)."""
+    tau = np.linspace(0.0, hor, m + 1)
+    knots = h * np.arange(k + 1)
+    out = (tau, knots, _basis(tau, knots), np.diff(tau))
+    for a in out:
+        a.flags.writeable = False
+    return out
+
+
 @dataclass
 class Is1Models:
     """The SM2 models of one rhgn IS1: ``model`` (the full one: residuals and the flown
@@ -157,13 +171,21 @@ def is1_models(config: Config, speed: float, dt_sm2: float | None = None) -> Is1
                           f"a divisor >= 2 of cable.n_elements = {n}")
     model, integ = sm2_model(config), opt.is1_integrator
     if integ == "imex" and dt_sm2 is None:
-        dt = opt.dt / math.ceil(opt.dt / opt.is1_imex_step - 1e-9)
+        dt = opt.dt / math.ceil(opt.dt / imex_step(opt, speed) - 1e-9)
     if nc == n:
         return Is1Models(model, dt, model, dt, 1, inputs, opt.is1_threads, integ)
     coarse = config.replace(cable={"n_elements": nc})
     jac_dt = dt if integ == "imex" else is1_step_size(coarse, speed)
     return Is1Models(model, dt, sm2_model(coarse), jac_dt, n // nc, inputs, opt.is1_threads,
                      integ)
+
+
+def imex_step(opt, speed: float) -> float:
+    """The largest IMEX step of IS1's predictions at top speed ``speed`` [m/s]:
+    min(is1_imex_step, is1_imex_travel / speed) [s] (before rounding to divide δt). The
+    sonar's explicit hydrodynamic damping bounds the step like 1/V: ARS(2,3,2) diverged
+    at V h = 0.47 m (33.3 ms at 14 m/s) and is stable at 0.36 m (45 ms at 8 m/s)."""
+    return min(opt.is1_imex_step, opt.is1_imex_travel / max(speed, 1e-3))
 
 
 def _coarse_state(xs: np.ndarray, n: int, stride: int) -> np.ndarray:
@@ -175,24 +197,32 @@ def _coarse_state(xs: np.ndarray, n: int, stride: int) -> np.ndarray:
     return np.concatenate([nodes.reshape(-1), xs[6 * (n - 1):]])
 
 
+@functools.lru_cache(maxsize=16)
+def _reg_rows(smooth: float, rate: float, k: int, c: int) -> np.ndarray:
+    """The rows R of :func:`regularisation` (read-only, the same for every step)."""
+    npar = c * (k + 1)
+    rows = []
+    if smooth > 0 and k >= 1:
+        d = np.zeros((c * k, npar))
+        for j in range(k):
+            for q in range(c):
+                d[c * j + q, c * j + q] = -1.0
+                d[c * j + q, c * (j + 1) + q] = 1.0
+        rows.append(math.sqrt(smooth) * d)
+    if rate > 0:
+        rows.append(math.sqrt(rate) * np.eye(c, npar))
+    reg = np.vstack(rows) if rows else np.zeros((0, npar))
+    reg.flags.writeable = False
+    return reg
+
+
 def regularisation(opt, k: int, p_ref0: np.ndarray, channels: int = 2):
     """The rows R and the residual function pf -> R pf - d of the regularisation: the
     smoothing (knot to knot) and the rate (the first knot against ``p_ref0``, the previous
     plan's) terms on ``channels`` values per knot (flattened p: [p0a, p0c, p1a, p1c, ...];
     a third channel: depth control's actuator)."""
     c = channels
-    npar = c * (k + 1)
-    rows = []
-    if opt.is1_smooth > 0 and k >= 1:
-        d = np.zeros((c * k, npar))
-        for j in range(k):
-            for q in range(c):
-                d[c * j + q, c * j + q] = -1.0
-                d[c * j + q, c * (j + 1) + q] = 1.0
-        rows.append(math.sqrt(opt.is1_smooth) * d)
-    if opt.is1_rate > 0:
-        rows.append(math.sqrt(opt.is1_rate) * np.eye(c, npar))
-    reg = np.vstack(rows) if rows else np.zeros((0, npar))
+    reg = _reg_rows(float(opt.is1_smooth), float(opt.is1_rate), k, c)
     n_smooth = c * k if (opt.is1_smooth > 0 and k >= 1) else 0
 
     def reg_res(pf):
@@ -216,8 +246,7 @@ class _Horizon:
         self.hor, self.k, self.m = hor, k, int(round(hor / dt))
         self.npar = 2 * (k + 1)
         m = self.m
-        self.tau = np.linspace(0.0, hor, m + 1)
-        self.knots = h * np.arange(k + 1)
+        self.tau, self.knots, self.basis, self.w_trap = _grid(hor, m, k, h)
         n = cfg.cable.n_elements
         self.sonar_xy = sm2_layout(n).span("sonar.x_e", 2)
         self.sonar_xy_jac = sm2_layout(n // mods.jac_stride).span("sonar.x_e", 2)
@@ -232,23 +261,33 @@ class _Horizon:
             self.tgt += (opt.sonar_guidance_gain * self.tau[1:, None]
                          * np.asarray(sonar_error)[None, :])
         self.c, self.s = np.cos(psi_d), np.sin(psi_d)
-        self.basis = _basis(self.tau, self.knots)  # (m+1, K+1)
-        self.w_trap = np.diff(self.tau)
         self.sq = 1.0 / math.sqrt(m)
+        self._w_half = 0.5 * self.w_trap[:, None]
+        self._times = t + self.tau
+        self._last_plan: tuple | None = None  # (flat knot values, (positions, velocities))
 
     def plan(self, p):
-        """(positions (m+1, 3), velocities (m+1, 3)) of J along the knot values p."""
+        """(positions (m+1, 3), velocities (m+1, 3)) of J along the knot values p (the
+        last plan's arrays again if p is its knot values)."""
+        pf = np.ravel(p)
+        last = self._last_plan
+        if last is not None and np.array_equal(last[0], pf):
+            return last[1]
         m, c, s = self.m, self.c, self.s
-        a = self.basis @ p  # (m+1, 2): along, across
-        vel = np.column_stack([c * a[:, 0] - s * a[:, 1], s * a[:, 0] + c * a[:, 1],
-                               np.zeros(m + 1)])
-        seg = 0.5 * (vel[1:] + vel[:-1]) * self.w_trap[:, None]
-        pos = self.rj + np.vstack([np.zeros(3), np.cumsum(seg, axis=0)])
+        a = self.basis @ pf.reshape(self.k + 1, 2)  # (m+1, 2): along, across
+        vel = np.zeros((m + 1, 3))
+        vel[:, 0] = c * a[:, 0] - s * a[:, 1]
+        vel[:, 1] = s * a[:, 0] + c * a[:, 1]
+        seg = (vel[1:] + vel[:-1]) * self._w_half
+        pos = np.empty((m + 1, 3))
+        pos[0] = self.rj
+        pos[1:] = self.rj + np.cumsum(seg, axis=0)
+        self._last_plan = (pf.copy(), (pos, vel))
         return pos, vel
 
     def _path(self, pf):
-        pos, vel = self.plan(pf.reshape(self.k + 1, 2))
-        return _core.Path.hermite(self.t + self.tau, pos, vel)
+        pos, vel = self.plan(pf)
+        return _core.Path.hermite(self._times, pos, vel)
 
     def predict(self, pf):
         """(sonar xy (m, 2), samples, outputs) of the full model along the flat knot
@@ -261,15 +300,43 @@ class _Horizon:
             return None, None, None
         return run.samples[:, self.sonar_xy], run.samples, run.outputs
 
-    def batch(self, pfs, sensitivity: bool):
+    def batch(self, pfs, sensitivity: bool, starts=None):
         """The trajectories along each flat knot vector of pfs, in one parallel batch on the
-        full model or (``sensitivity``) the sensitivity model."""
+        full model or (``sensitivity``) the sensitivity model. ``starts``: (sample index,
+        state) per run, each run continuing from that sample of the full model's prediction
+        (the state after it; index 0: the initial state), its samples from the next."""
         mods = self.mods
         model, x0, steps = ((mods.jac, self.xs_jac, self.steps_jac) if sensitivity
                             else (mods.model, self.xs, self.steps))
         self.memo.n_pred += len(pfs)
-        return model.simulate_batch(x0[None, :], steps, [self._path(q) for q in pfs],
-                                    mods.inputs, mods.threads, mods.integrator)
+        paths = [self._path(q) for q in pfs]
+        if starts is None:
+            return model.simulate_batch(x0[None, :], steps, paths, mods.inputs, mods.threads,
+                                        mods.integrator)
+        spd = int(round(self.opt.dt / mods.dt))
+        x0s = np.array([x for _, x in starts])
+        return model.simulate_batch(x0s, steps, paths, mods.inputs, mods.threads,
+                                    mods.integrator, [i * spd for i, _ in starts])
+
+    def _first_change(self, j: int) -> int:
+        """The samples (at δt, 2δt, ...) that knot value j of the flat vector cannot move:
+        its hat function is zero up to the knot before (the path, built from the sampled
+        velocities, is the same there bit for bit)."""
+        kk = j // 2
+        if kk == 0:
+            return 0
+        return min(self.m, int(round(self.knots[kk - 1] / self.opt.dt)))
+
+    def _truncated(self, pf, smp):
+        """The forward-perturbed predictions of every knot value, each started where its
+        path leaves the prediction ``smp`` along pf (full model only): (runs, first
+        sample index of each)."""
+        starts = []
+        for j in range(self.npar):
+            i0 = self._first_change(j)
+            starts.append((i0, self.xs if i0 == 0 else smp[i0 - 1]))
+        runs = self.batch(self.perturbed(pf), False, starts)
+        return runs, [i for i, _ in starts]
 
     def perturbed(self, pf, sign=1.0, cols=None):
         fd = self.opt.is1_fd_step
@@ -280,12 +347,17 @@ class _Horizon:
             out.append(q)
         return out
 
-    def jacobian(self, pf, y, runs=None):
+    def jacobian(self, pf, y, runs=None, smp=None):
         """Forward differences of the predicted sonar xy in each knot value (backward where
         the forward prediction diverged). ``runs``: the forward predictions if already
-        made (on the full model). On a coarse sensitivity model the differences are taken
-        against its own prediction along pf."""
+        made (on the full model). ``smp``: the full model's samples along pf; with them
+        each forward prediction starts where its knot can first move the path (the samples
+        before are those of pf, the differences zero). On a coarse sensitivity model the
+        differences are taken against its own prediction along pf."""
         xy, fd = self.sonar_xy, self.opt.is1_fd_step
+        first = [0] * self.npar
+        if runs is None and smp is not None and self.mods.jac_stride == 1:
+            runs, first = self._truncated(pf, smp)
         if runs is None:
             if self.mods.jac_stride == 1:
                 runs = self.batch(self.perturbed(pf), False)
@@ -300,30 +372,25 @@ class _Horizon:
         cols = [j for j, r in enumerate(runs) if r.failure is not None]
         back = dict(zip(cols, self.batch(self.perturbed(pf, -1.0, cols),
                                          self.mods.jac_stride > 1))) if cols else {}
-        jac = np.empty((2 * self.m, self.npar))
+        jac = np.zeros((2 * self.m, self.npar))
         for j in range(self.npar):
             r, h = (back[j], -fd) if j in back else (runs[j], fd)
+            i0 = 0 if j in back else first[j]
             if r.failure is not None:
                 raise InverseError(f"IS1 (rhgn) at t = {self.t:.1f} s: the SM2 prediction "
                                    f"diverged in the sensitivity", step="IS1", hint=_DIVERGED)
-            jac[:, j] = (r.samples[:, xy] - y).reshape(-1) / h
+            jac[2 * i0:, j] = (r.samples[:, xy] - y[i0:]).reshape(-1) / h
         self.memo.n_jac += 1
         return jac
 
     def start(self, pf, need_jac: bool):
         """The prediction along the warm start pf, and the sensitivity there if
-        ``need_jac`` (in one batch with it on the full model)."""
-        if need_jac and self.mods.jac_stride == 1:
-            runs = self.batch([pf, *self.perturbed(pf)], False)
-            r0 = runs[0]
-            if r0.failure is not None:
-                return None, None, None, None
-            y = r0.samples[:, self.sonar_xy]
-            return y, r0.samples, r0.outputs, self.jacobian(pf, y, runs[1:])
+        ``need_jac`` (on the full model its perturbed predictions start from this one's
+        samples, :meth:`jacobian`)."""
         y, smp, aux = self.predict(pf)
         if y is None or not need_jac:
             return y, smp, aux, None
-        return y, smp, aux, self.jacobian(pf, y)
+        return y, smp, aux, self.jacobian(pf, y, smp=smp)
 
 
 def rhgn_step(model, t: float, xs: np.ndarray, rj: np.ndarray, cfg, man, opt, dt_sm2: float,
@@ -411,7 +478,7 @@ def _lm_solve(hz: _Horizon, reg, reg_res, pf, pred, jac, fresh: bool) -> RhgnSte
                     accepted = True
                     break
             if not fresh:
-                jac = hz.jacobian(pf, y)
+                jac = hz.jacobian(pf, y, smp=smp)
                 fresh, memo.jac_age = True, 0
                 break  # re-form the normal equations with the fresh sensitivity
             mu *= 4.0

@@ -143,41 +143,40 @@ pub fn hydrodynamics(vr: &V3, w: &V3, rho: f64, theta_w: f64, p: &SonarParams) -
     (f, m)
 }
 
-/// sin and cos of φ and θ and the body-to-NED DCM of a sonar state: computed once for
-/// both [`joint_motion_at`] and [`sonar_rhs_at`] in one right-hand side.
+/// The sonar's attitude and joint kinematics at one state: (sin, cos) of φ, θ, ψ, the
+/// body-to-NED DCM and the joint's position and velocity in NED. Computed once per
+/// right-hand side and shared by the cable's bottom end and the sonar's equations.
 #[derive(Debug, Clone, Copy)]
-pub struct Attitude {
-    pub sin_cos_phi: (f64, f64),
-    pub sin_cos_theta: (f64, f64),
-    pub t_il: M3,
+pub struct SonarKin {
+    pub sc_phi: (f64, f64),
+    pub sc_theta: (f64, f64),
+    pub dcm: M3,
+    pub joint_r: V3,
+    pub joint_v: V3,
 }
 
-impl Attitude {
-    #[inline]
-    pub fn of(x: &[f64]) -> Self {
-        let (scf, sct) = (x[6].sin_cos(), x[7].sin_cos());
-        Attitude {
-            sin_cos_phi: scf,
-            sin_cos_theta: sct,
-            t_il: dcm_from_sin_cos(scf, sct, x[8].sin_cos()),
-        }
+/// [`SonarKin`] of the sonar state `x` (12).
+#[inline]
+pub fn sonar_kinematics(x: &[f64], p: &SonarParams) -> SonarKin {
+    let (sc_phi, sc_theta) = (x[6].sin_cos(), x[7].sin_cos());
+    let t_il = dcm_from_sin_cos(sc_phi, sc_theta, x[8].sin_cos());
+    let v = v3(x, 0);
+    let w = v3(x, 3);
+    let r = v3(x, 9);
+    SonarKin {
+        sc_phi,
+        sc_theta,
+        dcm: t_il,
+        joint_r: r + t_il * p.joint,
+        joint_v: t_il * (v + w.cross(&p.joint)),
     }
 }
 
 /// Joint position and velocity in NED, and the body-to-NED DCM, from the sonar state.
 #[inline]
 pub fn joint_motion(x: &[f64], p: &SonarParams) -> (V3, V3, M3) {
-    joint_motion_at(x, p, &Attitude::of(x))
-}
-
-/// [`joint_motion`] with the attitude given.
-#[inline]
-pub fn joint_motion_at(x: &[f64], p: &SonarParams, att: &Attitude) -> (V3, V3, M3) {
-    let t_il = att.t_il;
-    let v = v3(x, 0);
-    let w = v3(x, 3);
-    let r = v3(x, 9);
-    (r + t_il * p.joint, t_il * (v + w.cross(&p.joint)), t_il)
+    let k = sonar_kinematics(x, p);
+    (k.joint_r, k.joint_v, k.dcm)
 }
 
 /// Sonar right-hand side. `tension`: force the cable exerts on the joint, NED [N];
@@ -191,15 +190,16 @@ pub fn sonar_rhs(
     env: &Env,
     dx: &mut [f64],
 ) {
-    sonar_rhs_at(x, &Attitude::of(x), tension, current, theta_w, p, env, dx)
+    let k = sonar_kinematics(x, p);
+    sonar_rhs_kin(x, &k, tension, current, theta_w, p, env, dx)
 }
 
-/// [`sonar_rhs`] with the attitude given (sin and cos of φ, θ once, for the DCM and the
-/// Euler rates).
+/// [`sonar_rhs`] with the state's [`SonarKin`] given (bit-identical).
 #[allow(clippy::too_many_arguments)]
-pub fn sonar_rhs_at(
+#[inline]
+pub fn sonar_rhs_kin(
     x: &[f64],
-    att: &Attitude,
+    kin: &SonarKin,
     tension: &V3,
     current: &V3,
     theta_w: f64,
@@ -207,7 +207,7 @@ pub fn sonar_rhs_at(
     env: &Env,
     dx: &mut [f64],
 ) {
-    let (scf, sct, t_il) = (att.sin_cos_phi, att.sin_cos_theta, att.t_il);
+    let t_il = kin.dcm;
     let t_li = t_il.transpose();
     let v = v3(x, 0);
     let w = v3(x, 3);
@@ -224,7 +224,7 @@ pub fn sonar_rhs_at(
 
     let vdot = force / p.mass - w.cross(&v);
     let wdot = p.inertia_inv * (moment - w.cross(&(p.inertia * w)));
-    let edot = euler_rates_sin_cos(scf, sct, &w);
+    let edot = euler_rates_sin_cos(kin.sc_phi, kin.sc_theta, &w);
     let rdot = t_il * v;
     put3(dx, 0, &vdot);
     put3(dx, 3, &wdot);
