@@ -296,7 +296,8 @@ class Inverse:
     longitudinal cyclic, lateral cyclic and collective); each loop can be switched off.
     is1_targets [s]: look-ahead times of IS1's sonar targets (multiples of dt, the largest
     settle_is1); is1_preview: IS1 runs settle_is2 ahead of IS2; is2_blend: fraction of the
-    coupled rigid-body state blended into IS2's SM1 state per step; is2_steps_per_passage:
+    coupled rigid-body state blended into IS2's SM1 state per step; is2_ahead: IS2's next
+    first residual flown ahead in a background thread; is2_steps_per_passage:
     RK4 steps of IS2's SM1 per blade passage 2π/(4Ω); feedback_substeps: the feedback is
     recomputed this many times per step. is1_method: "seed" (the seed's kinematic update,
     §3.2) or "rhgn" (receding-horizon Gauss-Newton, :mod:`helitow.is1`) with its horizon
@@ -326,6 +327,7 @@ class Inverse:
     max_iter_is2: int = _f("int>=1<=10000")
     is2_steps_per_passage: int = _f("int>=1<=1000")
     is2_blend: float = _f("[0,1]")
+    is2_ahead: bool = _f("bool")
     guidance: bool = _f("bool")
     guidance_gain: float = _f(">=0", "1/s")
     sonar_guidance_gain: float = _f(">=0", "1/s")

@@ -31,6 +31,7 @@ import dataclasses
 import math
 import time
 from collections.abc import Callable
+from concurrent.futures import Future, ThreadPoolExecutor
 from dataclasses import dataclass
 
 import numpy as np
@@ -61,33 +62,65 @@ __all__ = ["inverse_simulate", "InverseSimulator", "InverseResult", "InverseErro
            "is1_step_size", "is2_step_size"]
 
 _HELI = heli_layout()  # the SM1 state alone (IS2's)
+_POOL: list[ThreadPoolExecutor] = []  # the worker thread of IS2's flights ahead
+_FD = 1e-4  # finite-difference step of IS2's sensitivities (rad, m/s, rad/s, m)
+_FD_TENSION = 10.0  # N, the same for the tension
+
+
+def _background() -> ThreadPoolExecutor:
+    """The worker thread that flies IS2's priors (created at first use; the Rust
+    integration releases the GIL, so it runs beside the coupled model and IS1)."""
+    if not _POOL:
+        _POOL.append(ThreadPoolExecutor(max_workers=1, thread_name_prefix="helitow-is2"))
+    return _POOL[0]
 
 
 # ----------------------------------------------------------------------------- IS2
 
 @dataclass
+class Is2Prior:
+    """IS2's next first residual, flown ahead: SM1 from ``xh`` (IS2's state at the next
+    step, before the blend) with the controls ``u`` and the tension ``tension`` for ΔT2;
+    ``f`` its end values (:meth:`Is2.end_of`: the residual without v_com), and for
+    ``column`` ≥ 0 the end values' derivative ``col`` in that control (forward
+    difference, to refresh the Jacobian)."""
+
+    xh: np.ndarray
+    u: np.ndarray
+    f: np.ndarray
+    tension: np.ndarray
+    column: int = -1
+    col: np.ndarray | None = None
+
+
+@dataclass
 class Is2State:
-    """IS2 at time ``t`` [s]: its SM1 state ``xh``, the controls ``uh`` [rad] and the
-    Jacobian of the last solve (None: build one)."""
+    """IS2 at time ``t`` [s]: its SM1 state ``xh``, the controls ``uh`` [rad], the Jacobian
+    ``jac`` of the last solve (None: build one) at the attitude ``jac_euler`` [rad] it was
+    found at (None: this state's), and the ``prior`` flown ahead (None: none)."""
 
     t: float
     xh: np.ndarray
     uh: np.ndarray
     jac: np.ndarray | None = None
+    jac_euler: np.ndarray | None = None
+    prior: Is2Prior | None = None
 
 
 @dataclass
 class Is2Step:
     """One IS2 step: the controls ``u`` [rad], SM1's state ``xh`` at t + δt, the Jacobian
-    ``jac`` and the number of SM1 integrations ``evals``."""
+    ``jac`` at the attitude ``jac_euler`` [rad] and the number of SM1 integrations
+    ``evals`` of the solve."""
 
     u: np.ndarray
     xh: np.ndarray
     jac: np.ndarray
     evals: int
+    jac_euler: np.ndarray | None = None
 
     def next_state(self, t: float) -> Is2State:
-        return Is2State(t=t, xh=self.xh, uh=self.u, jac=self.jac)
+        return Is2State(t=t, xh=self.xh, uh=self.u, jac=self.jac, jac_euler=self.jac_euler)
 
 
 def is2_step_size(opt, period: float) -> float:
@@ -96,11 +129,25 @@ def is2_step_size(opt, period: float) -> float:
     return opt.dt / math.ceil(opt.dt / (period / opt.is2_steps_per_passage) - 1e-9)
 
 
+def _turned(jac: np.ndarray, euler_to: np.ndarray, euler_from: np.ndarray) -> np.ndarray:
+    """A sensitivity's velocity rows (NED, found at the attitude ``euler_from``) turned to
+    the attitude ``euler_to``: T_IB(to) T_IB(from)ᵀ times them (the body-axis one kept)."""
+    out = np.array(jac, float)
+    out[:3] = dcm_body_to_ned(*euler_to) @ dcm_body_to_ned(*euler_from).T @ out[:3]
+    return out
+
+
 class Is2:
     """IS2 (seed §3.3): the controls such that SM1, loaded by the cable tension and flown
     for ΔT2, has at its end the commanded suspension-point velocity (eq. 3) and zero
-    sideslip: Newton–Raphson on 4 × 4 with a finite-difference Jacobian, then Broyden
-    updates, the Jacobian rebuilt when an update stops converging.
+    sideslip: Newton–Raphson on 4 × 4 with a finite-difference Jacobian, carried from step
+    to step (turned with the attitude) and Broyden-updated, rebuilt when an update stops
+    converging.
+
+    With a :class:`Is2Prior` (the next step's residual at the last controls, flown ahead
+    from the unblended state), the solve starts with a Newton step on the residual it
+    predicts, and its first integration updates the Jacobian (docs/inverse.md §5). The
+    convergence test is always on an integrated residual.
 
     Each residual integration also keeps SM1's state at δt, so the accepted controls'
     step needs no integration of its own."""
@@ -112,6 +159,8 @@ class Is2:
         self.rjb = heli_params(config).suspension_point
         self.n_settle = int(round(self.opt.settle_is2 / self.dt_h))
         self.n_step = int(round(self.opt.dt / self.dt_h))
+        # ∂f/∂(rigid-body state, tension) (4 × 15, body axes; see _sensitivities)
+        self._sens: np.ndarray | None = None
 
     def hook_velocity(self, xh: np.ndarray) -> np.ndarray:
         """Inertial velocity of the suspension point (NED [m/s]) of an SM1 state."""
@@ -124,49 +173,148 @@ class Is2:
                                   _core.HeliInputs(u, np.zeros(3), tension))
         return run.x_final, run.samples, run.failure
 
+    def end_of(self, xf: np.ndarray) -> np.ndarray:
+        """The residual's end values of an SM1 state: the suspension point's NED velocity
+        and 10 × sideslip."""
+        speed = max(np.linalg.norm(xf[0:3]), 1.0)
+        return np.array([*self.hook_velocity(xf), xf[1] / speed * 10.0])
+
+    def end_values(self, xh: np.ndarray, u: np.ndarray, tension, every: int = 0):
+        """(f, samples): SM1 flown from ``xh`` for ΔT2 with the controls ``u``; ``f`` its
+        :meth:`end_of` (NaN if SM1 failed)."""
+        xf, smp, fail = self.fly(xh, u, tension, self.n_settle, every)
+        return (np.full(4, np.nan) if fail is not None else self.end_of(xf)), smp
+
+    def predict(self, xh: np.ndarray, u: np.ndarray, tension, column: int = -1) -> Is2Prior:
+        """The :class:`Is2Prior` from ``xh`` with ``u`` and ``tension`` (``column`` ≥ 0:
+        with that Jacobian column). The first one also finds :meth:`_sensitivities`."""
+        tension = np.array(tension, float)
+        f = self.end_values(xh, u, tension)[0]
+        self._sensitivities(xh, u, tension, f)
+        col = None
+        if column >= 0:
+            uj = u.copy()
+            uj[column] += _FD
+            col = (self.end_values(xh, uj, tension)[0] - f) / _FD
+        return Is2Prior(xh=xh, u=u, f=f, tension=tension, column=column, col=col)
+
+    def _sensitivities(self, xh: np.ndarray, u: np.ndarray, tension, f) -> None:
+        """Once: the end values' derivatives in the 12 rigid-body states and the tension
+        (forward differences; the horizontal position's columns zero, SM1 does not depend
+        on it), kept in body axes, rows and tension columns, so that they turn with the
+        helicopter."""
+        if self._sens is not None or not np.all(np.isfinite(f)):
+            return
+        sens = np.zeros((4, 15))
+        for j in (*range(9), 11):
+            xj = xh.copy()
+            xj[j] += _FD
+            sens[:, j] = (self.end_values(xj, u, tension)[0] - f) / _FD
+        for j in range(3):
+            tj = tension.copy()
+            tj[j] += _FD_TENSION
+            sens[:, 12 + j] = (self.end_values(xh, u, tj)[0] - f) / _FD_TENSION
+        t_ib = dcm_body_to_ned(*xh[6:9])
+        sens[:3] = t_ib.T @ sens[:3]
+        sens[:, 12:] = sens[:, 12:] @ t_ib
+        self._sens = sens
+
+    def predicted_residual(self, st: Is2State, v_com, tension) -> np.ndarray:
+        """The residual at the prior's controls from ``st`` with ``tension``, predicted:
+        the prior's end values minus v_com, plus the changes of the rigid-body states (the
+        blend) and of the tension since the prior times their sensitivities."""
+        pr = st.prior
+        if pr is None:
+            raise ValueError("Is2.predicted_residual: the state has no prior")
+        r = pr.f - np.array([*v_com, 0.0])
+        if self._sens is None:
+            return r
+        dx = st.xh[:12] - pr.xh[:12]
+        dx[8] = wrap_pi(dx[8])
+        t_ib = dcm_body_to_ned(*pr.xh[6:9])
+        sens = self._sens.copy()
+        sens[:3] = t_ib @ sens[:3]
+        sens[:, 12:] = sens[:, 12:] @ t_ib.T
+        return r + sens @ np.concatenate([dx, np.asarray(tension, float) - pr.tension])
+
     def _residual(self, st: Is2State, u, v_com, tension):
         """(residual, SM1's state at δt or None): the velocity error at the end of ΔT2 and
         the sideslip (scaled by 10) of SM1 flown from ``st`` with controls ``u``."""
         every = self.n_step if self.n_step <= self.n_settle else 0
-        xf, smp, fail = self.fly(st.xh, u, tension, self.n_settle, every)
-        if fail is not None:
-            return np.full(4, np.nan), None
-        vj = self.hook_velocity(xf)
-        speed = max(np.linalg.norm(xf[0:3]), 1.0)
+        f, smp = self.end_values(st.xh, u, tension, every)
+        if not np.all(np.isfinite(f)):
+            return f, None
         x_dt = smp[0].copy() if every else None
-        return np.concatenate([vj - v_com, [xf[1] / speed * 10.0]]), x_dt
+        return f - np.array([*v_com, 0.0]), x_dt
 
     def _jacobian(self, st: Is2State, u, r, v_com, tension) -> np.ndarray:
         jac = np.empty((4, 4))
         for j in range(4):
             uj = u.copy()
-            uj[j] += 1e-4
-            jac[:, j] = (self._residual(st, uj, v_com, tension)[0] - r) / 1e-4
+            uj[j] += _FD
+            jac[:, j] = (self._residual(st, uj, v_com, tension)[0] - r) / _FD
         return jac
 
     def _converged(self, r: np.ndarray) -> bool:
         return bool(np.all(np.isfinite(r)) and np.max(np.abs(r[:3])) < self.opt.tol_is2
                     and abs(r[3]) < 1e-3)
 
+    @staticmethod
+    def carried_jacobian(st: Is2State) -> np.ndarray | None:
+        """The last solve's Jacobian at this state's attitude (:func:`_turned`), with the
+        prior's fresh column (turned from the prior's attitude) in place of its own."""
+        if st.jac is None:
+            return None
+        jac = (np.array(st.jac, float) if st.jac_euler is None
+               else _turned(st.jac, st.xh[6:9], st.jac_euler))
+        pr = st.prior
+        if pr is not None and pr.col is not None and np.all(np.isfinite(pr.col)):
+            jac[:, pr.column] = _turned(pr.col[:, None], st.xh[6:9], pr.xh[6:9])[:, 0]
+        return jac
+
+    @staticmethod
+    def _newton_step(jac: np.ndarray, r: np.ndarray) -> np.ndarray:
+        """−J⁻¹ r, its largest entry limited to 0.05 rad."""
+        try:
+            du = np.linalg.solve(jac, -r)
+        except np.linalg.LinAlgError:
+            du = np.linalg.lstsq(jac, -r, rcond=None)[0]
+        big = np.max(np.abs(du))
+        if big > 0.05:
+            du *= 0.05 / big
+        return du
+
+    def _start(self, st: Is2State, v_com, tension):
+        """The solve's first integration: (u, residual, state at δt, Jacobian, evals). With
+        a prior and a Jacobian, at a Newton step from the prior's controls on the predicted
+        residual, the Jacobian then updated by Broyden on (prediction, integration); else
+        at the last controls (and a new Jacobian if there is none)."""
+        jac = self.carried_jacobian(st)
+        pr = st.prior
+        if pr is None or jac is None or not np.all(np.isfinite(pr.f)):
+            u = st.uh.copy()
+            r, x_dt = self._residual(st, u, v_com, tension)
+            if jac is not None:
+                return u, r, x_dt, jac, 1
+            return u, r, x_dt, self._jacobian(st, u, r, v_com, tension), 5
+        r_pred = self.predicted_residual(st, v_com, tension)
+        du = self._newton_step(jac, r_pred)
+        u = pr.u + du
+        r, x_dt = self._residual(st, u, v_com, tension)
+        if np.all(np.isfinite(r)) and du @ du > 0.0:
+            jac = jac + np.outer(r - r_pred - jac @ du, du) / (du @ du)
+        return u, r, x_dt, jac, 1
+
     def step(self, st: Is2State, v_com: np.ndarray, tension: np.ndarray) -> Is2Step:
         """Solve for the controls from ``st``, then advance SM1 by δt. Raises
         :class:`InverseError` if the Newton iteration does not converge."""
         opt = self.opt
-        u = st.uh.copy()
-        r, x_dt = self._residual(st, u, v_com, tension)
-        jac = st.jac if st.jac is not None else self._jacobian(st, u, r, v_com, tension)
-        evals = 1 if st.jac is not None else 5
-        fresh = st.jac is None
+        u, r, x_dt, jac, evals = self._start(st, v_com, tension)
+        fresh = evals > 1
         for _ in range(opt.max_iter_is2):
             if self._converged(r):
                 break
-            try:
-                du = np.linalg.solve(jac, -r)
-            except np.linalg.LinAlgError:
-                du = np.linalg.lstsq(jac, -r, rcond=None)[0]
-            big = np.max(np.abs(du))
-            if big > 0.05:
-                du *= 0.05 / big
+            du = self._newton_step(jac, r)
             rn, xn = self._residual(st, u + du, v_com, tension)
             evals += 1
             if not np.all(np.isfinite(rn)) or np.linalg.norm(rn) > np.linalg.norm(r):
@@ -194,7 +342,7 @@ class Is2:
                 raise InverseError(f"IS2 at t = {st.t:.1f} s: SM1 diverged", step="IS2",
                                    hint="SM1 blew up with the controls found: the maneuver "
                                    "may demand more than the helicopter gives")
-        return Is2Step(u=u, xh=x_dt, jac=jac, evals=evals)
+        return Is2Step(u=u, xh=x_dt, jac=jac, evals=evals, jac_euler=st.xh[6:9].copy())
 
 
 # ----------------------------------------------------------------------- the loops
@@ -356,6 +504,8 @@ class InverseSimulator:
         if isinstance(self.is1, Is1Depth):
             self.is1_state.act = self.is1.initial_act(rj0)
         self._queue: list[Is1Step] = []
+        self._ahead: Future | None = None  # the next step's Is2Prior, being flown
+        self._ahead_column = 0  # the Jacobian column the next fresh one is
         self.is2_state = Is2State(t=0.0, xh=xc[lay.heli].copy(), uh=self.heli.controls.copy())
         self._hook_des = rj0.copy()  # r_J,des(t) from IS1
         self._xs_is1 = xc[lay.sm2].copy()  # IS1's SM2 state at t
@@ -406,9 +556,12 @@ class InverseSimulator:
         v_com = np.array([*ahead.u, vz]) + self.gains.guidance * (rj_des - self.hook(self.x))
         # 3. IS2 with the IS1 tension, from its own state pulled toward the coupled model's
         tick = time.perf_counter()
+        if self._ahead is not None:
+            self.is2_state.prior = self._ahead.result()
         st2 = self._blended_is2_state()
         s2 = self.is2.step(st2, v_com, now.tension)
         refs = self._attitude_references(st2.xh, s2.u, now.tension)
+        self._ahead = self._fly_ahead(s2)
         self.profile["is2_s"] += time.perf_counter() - tick
         # 4.-5. feedback on the coupled state, and the coupled model flies the step
         tick = time.perf_counter()
@@ -427,6 +580,19 @@ class InverseSimulator:
         gust = (np.zeros(3) if self._gusts is None
                 else self._gusts[:, self.k * self.steps_coupled - 1])
         self._record(u_rec, gust, now.iterations, s2.evals)
+
+    def _fly_ahead(self, s2: Is2Step) -> Future | None:
+        """The next step's :class:`Is2Prior`, flown in the background while the coupled
+        model and IS1 run (with the next step's tension, queued by the preview; without it,
+        this step's). After a step that needed a Newton iteration, the prior also brings a
+        fresh Jacobian column, the columns taken in turn."""
+        if not self.opt.is2_ahead:
+            return None
+        tension = self._queue[1 if len(self._queue) > 1 else 0].tension
+        column = -1
+        if s2.evals > 1:
+            column, self._ahead_column = self._ahead_column, (self._ahead_column + 1) % 4
+        return _background().submit(self.is2.predict, s2.xh, s2.u, tension, column)
 
     def _fail(self, detail: str, step: str, residual: float | None, hint: str) -> None:
         self.status, self.message = "failed", f"stopped at t = {self.t:.1f} s: {detail}"
