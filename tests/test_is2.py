@@ -1,9 +1,13 @@
 """IS2's step: the state it advances to is SM1 flown over dt with the controls it found
-(taken from the last residual integration, not integrated again)."""
+(taken from the last residual integration, not integrated again); the prior flown ahead
+(its prediction exact on a linear residual, never accepted without an integration, the
+same answers with or without the background thread); the carried Jacobian turning with
+the heading as SM1 does."""
 
 import helitow
 import numpy as np
-from helitow.inverse import Is2, Is2State
+from helitow import inverse, maneuvers
+from helitow.inverse import Is2, Is2Prior, Is2State
 
 
 def test_is2_step_state_is_sm1_flown_over_dt_with_its_controls():
@@ -18,3 +22,119 @@ def test_is2_step_state_is_sm1_flown_over_dt_with_its_controls():
         np.testing.assert_array_equal(s2.xh, x_dt)
         assert not np.array_equal(s2.u, st.uh)  # a new velocity needs new controls
         st = s2.next_state(st.t + cfg.inverse.dt)
+
+
+class _LinearIs2(Is2):
+    """IS2 on end values exactly linear in the controls, the rigid-body state (not the
+    horizontal position) and the tension: f = A u + B x + C T + d."""
+
+    def __init__(self, cfg, period, rng):
+        super().__init__(cfg, period)
+        self.a = np.eye(4) * 5.0 + rng.normal(size=(4, 4))
+        self.b = rng.normal(size=(4, 12)) * 0.1
+        self.b[:, 9:11] = 0.0
+        self.c = rng.normal(size=(4, 3)) * 1e-4
+        self.d = np.zeros(4)
+
+    def end_values(self, xh, u, tension, every=0):
+        f = self.a @ u + self.b @ xh[:12] + self.c @ np.asarray(tension) + self.d
+        return f, xh[None, :]
+
+
+def test_on_an_exactly_linear_residual_the_prior_step_converges_at_the_first_integration():
+    """R linear in u, with the state blended and the tension changed since the prior was
+    flown: the prior's prediction (end values + sensitivities × the changes) is exact, so
+    the Newton step on it lands on the root and the first integration is converged; from
+    the last controls without a prior the first integration is not."""
+    cfg = helitow.load_config()
+    tow, tr = helitow.trim(cfg, 10.0)
+    is2 = _LinearIs2(cfg, tr.period, np.random.default_rng(1))
+    x_prior, u_prior = tr.state.copy(), tr.controls.copy()
+    t_prior = np.asarray(tow.tension, float)
+    xh = x_prior.copy()
+    xh[:12] += np.r_[0.3, -0.2, 0.1, 0.01, -0.02, 0.015, 0.01, -0.01, 0.02, 5.0, -3.0, 0.4]
+    tension = t_prior + np.array([200.0, -150.0, 300.0])
+    v_com = np.array([10.4, 0.3, -0.1])
+    root = u_prior + np.array([0.01, -0.02, 0.015, 0.01])  # within the 0.05 rad step limit
+    is2.d = np.r_[v_com, 0.0] - (is2.a @ root + is2.b @ xh[:12] + is2.c @ tension)
+    prior = is2.predict(x_prior, u_prior, t_prior)
+    st = Is2State(t=0.0, xh=xh, uh=u_prior, jac=is2.a.copy(), prior=prior)
+    s2 = is2.step(st, v_com, tension)
+    assert s2.evals == 1
+    r_true = is2.end_values(xh, s2.u, tension)[0] - np.r_[v_com, 0.0]
+    assert np.abs(r_true).max() < 1e-9
+    np.testing.assert_allclose(s2.u, root, atol=1e-9)
+    np.testing.assert_allclose(s2.jac, is2.a, atol=1e-6)  # nothing for Broyden to correct
+    no_prior = is2.step(Is2State(t=0.0, xh=xh, uh=u_prior, jac=is2.a.copy()), v_com, tension)
+    assert no_prior.evals == 2
+
+
+def test_a_predicted_converged_residual_is_not_accepted_without_integration():
+    """A prior that predicts zero residual at its controls (a wrong one: SM1 is asked for a
+    new velocity): the solve starts there, integrates, and goes on until the integrated
+    residual of SM1 flown independently with the controls found is within tol_is2."""
+    cfg = helitow.load_config()
+    tow, tr = helitow.trim(cfg, 10.0)
+    is2 = Is2(cfg, tr.period)
+    st0 = Is2State(t=0.0, xh=tr.state.copy(), uh=tr.controls.copy())
+    jac = is2.step(st0, np.array([10.0, 0.0, 0.0]), tow.tension).jac
+    v_com = np.array([10.6, 0.2, 0.0])
+    liar = Is2Prior(xh=tr.state.copy(), u=tr.controls.copy(), f=np.r_[v_com, 0.0],
+                    tension=np.asarray(tow.tension, float))
+    st = Is2State(t=0.0, xh=tr.state.copy(), uh=tr.controls.copy(), jac=jac, prior=liar)
+    is2._sens = None  # the liar's prediction alone
+    s2 = is2.step(st, v_com, tow.tension)
+    assert s2.evals >= 2
+    xf, _, fail = is2.fly(tr.state, s2.u, tow.tension, is2.n_settle)
+    assert fail is None
+    r = np.r_[is2.hook_velocity(xf) - v_com, xf[1] / np.linalg.norm(xf[:3]) * 10.0]
+    assert np.abs(r[:3]).max() < cfg.inverse.tol_is2 and abs(r[3]) < 1e-3
+
+
+def _turned_about_the_vertical(xh, alpha):
+    x = xh.copy()
+    x[8] += alpha
+    c, s = np.cos(alpha), np.sin(alpha)
+    x[9:11] = [c * xh[9] - s * xh[10], s * xh[9] + c * xh[10]]
+    return x
+
+
+def test_the_carried_jacobian_turns_with_the_heading_as_sm1_does():
+    """SM1 in still air does not depend on its heading: turned by α about the vertical
+    (with its tension), the Jacobian's velocity rows turn by α and the sideslip row stays.
+    The carried Jacobian of the unturned state, turned to the new attitude, is the
+    finite-difference one of the turned state."""
+    cfg = helitow.load_config()
+    tow, tr = helitow.trim(cfg, 10.0)
+    is2 = Is2(cfg, tr.period)
+    alpha = 0.7
+    rz = np.array([[np.cos(alpha), -np.sin(alpha), 0.0], [np.sin(alpha), np.cos(alpha), 0.0],
+                   [0.0, 0.0, 1.0]])
+    v_com = np.array([10.0, 0.0, 0.0])
+    t0 = np.asarray(tow.tension, float)
+    st0 = Is2State(t=0.0, xh=tr.state.copy(), uh=tr.controls.copy())
+    r0 = is2._residual(st0, st0.uh, v_com, t0)[0]
+    jac0 = is2._jacobian(st0, st0.uh, r0, v_com, t0)
+    st1 = Is2State(t=0.0, xh=_turned_about_the_vertical(tr.state, alpha), uh=st0.uh,
+                   jac=jac0, jac_euler=tr.state[6:9].copy())
+    r1 = is2._residual(st1, st1.uh, rz @ v_com, rz @ t0)[0]
+    jac1 = is2._jacobian(st1, st1.uh, r1, rz @ v_com, rz @ t0)
+    scale = np.abs(jac0).max()
+    assert np.abs(jac1[:3] - rz @ jac0[:3]).max() < 1e-7 * scale  # the law itself
+    assert np.abs(jac1 - Is2.carried_jacobian(st1)).max() < 1e-7 * scale
+
+
+def test_flying_ahead_changes_the_work_not_the_answers():
+    """The priors flown in the background thread: two runs are identical to the bit (the
+    thread's timing cannot reach a number), fewer integrations are on IS2's critical path
+    than without them (is2_ahead = false), and the sonar flies the same path to well within
+    what the tolerance allows."""
+    cfg = helitow.load_config()
+    man = maneuvers.turn90(straight=6.0)
+    a = inverse.inverse_simulate(cfg, man, duration=9.0)
+    b = inverse.inverse_simulate(cfg, man, duration=9.0)
+    c = inverse.inverse_simulate(cfg.replace(inverse={"is2_ahead": False}), man, duration=9.0)
+    assert a.success and c.success
+    np.testing.assert_array_equal(a.arrays["x"], b.arrays["x"])
+    assert a.arrays["is2_evals"][0, 1:].sum() < c.arrays["is2_evals"][0, 1:].sum()
+    assert np.abs(a.arrays["sonar"] - c.arrays["sonar"]).max() < 0.01

@@ -18,8 +18,9 @@ At each step t_k → t_k + δt:
    the fraction ``is2_blend`` toward the coupled model's, loaded by the IS1 tension), flown
    for ΔT2, has at its end the suspension-point inertial velocity v_com (eq. 3) and zero
    sideslip: Newton–Raphson on 4 × 4, with a finite-difference Jacobian refreshed when
-   Broyden updates stop converging; then SM1 advances δt, giving the reference attitude
-   Φ_ref.
+   Broyden updates stop converging, started by a Newton step on the residual predicted by
+   the prior flown ahead in a worker thread (``is2_ahead``); then SM1 advances δt, giving
+   the reference attitude Φ_ref.
 4. **Feedback** (§3.4): Δu_Φ = K_Φ (Φ_ref − Φ) and Δu_r = K_r T_BI (r_J,ref − r_J),
    recomputed ``feedback_substeps`` times per step (Φ_ref along SM1, r_J,ref along the plan).
 5. **Forward**: the coupled model flies δt with u_H + Δu_Φ + Δu_r (and the gusts).
