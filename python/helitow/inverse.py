@@ -59,7 +59,7 @@ from .tow import trim_tow
 from .uh60 import heli_params
 
 __all__ = ["inverse_simulate", "InverseSimulator", "InverseResult", "InverseError", "Is1",
-           "Is1Rhgn", "Is1State", "Is1Step", "Is2", "Is2State", "Is2Step", "is1_solver",
+           "Is1Rhgn", "Is1State", "Is1Step", "Is2", "Is2Prior", "Is2State", "Is2Step", "is1_solver",
            "is1_step_size", "is2_step_size"]
 
 _HELI = heli_layout()  # the SM1 state alone (IS2's)
