@@ -138,3 +138,27 @@ def test_flying_ahead_changes_the_work_not_the_answers():
     np.testing.assert_array_equal(a.arrays["x"], b.arrays["x"])
     assert a.arrays["is2_evals"][0, 1:].sum() < c.arrays["is2_evals"][0, 1:].sum()
     assert np.abs(a.arrays["sonar"] - c.arrays["sonar"]).max() < 0.01
+
+
+def test_a_first_flight_on_a_guessed_v_com_gives_the_same_solve_or_a_converged_one():
+    """The first integration flown before v_com is known (with a guess): with the right
+    guess the solve is the one without it, bit for bit; with a wrong one (0.05 m/s off)
+    it still ends within tol_is2 of the true v_com, on SM1 flown independently."""
+    cfg = helitow.load_config()
+    tow, tr = helitow.trim(cfg, 10.0)
+    is2 = Is2(cfg, tr.period)
+    t0 = np.asarray(tow.tension, float)
+    s1 = is2.step(Is2State(t=0.0, xh=tr.state.copy(), uh=tr.controls.copy()),
+                  np.array([10.2, 0.0, 0.0]), t0)
+    st = s1.next_state(0.2)
+    st.prior = is2.predict(st.xh, st.uh, t0)
+    v_com = np.array([10.4, 0.05, 0.0])
+    plain = is2.step(st, v_com, t0)
+    same = is2.step(st, v_com, t0, is2.first_flight(st, v_com, t0))
+    np.testing.assert_array_equal(plain.u, same.u)
+    assert plain.evals == same.evals
+    off = is2.step(st, v_com, t0, is2.first_flight(st, v_com + [0.05, -0.05, 0.0], t0))
+    xf, _, fail = is2.fly(st.xh, off.u, t0, is2.n_settle)
+    assert fail is None
+    assert np.abs(is2.hook_velocity(xf) - v_com).max() < cfg.inverse.tol_is2
+    assert abs(xf[1] / np.linalg.norm(xf[:3]) * 10.0) < 1e-3

@@ -59,8 +59,8 @@ from .tow import trim_tow
 from .uh60 import heli_params
 
 __all__ = ["inverse_simulate", "InverseSimulator", "InverseResult", "InverseError", "Is1",
-           "Is1Rhgn", "Is1State", "Is1Step", "Is2", "Is2Prior", "Is2State", "Is2Step", "is1_solver",
-           "is1_step_size", "is2_step_size"]
+           "Is1Rhgn", "Is1State", "Is1Step", "Is2", "Is2First", "Is2Prior", "Is2State",
+           "Is2Step", "is1_solver", "is1_step_size", "is2_step_size"]
 
 _HELI = heli_layout()  # the SM1 state alone (IS2's)
 _POOL: list[ThreadPoolExecutor] = []  # the worker thread of IS2's flights ahead
@@ -92,6 +92,20 @@ class Is2Prior:
     tension: np.ndarray
     column: int = -1
     col: np.ndarray | None = None
+
+
+@dataclass
+class Is2First:
+    """The first integration of a solve (:meth:`Is2.first_flight`): the controls ``u``,
+    SM1's end values ``f`` (NaN if it failed) and state at δt ``x_dt``, the predicted end
+    values at the prior's controls ``f_pred`` (None: no prediction) and the Jacobian
+    ``jac`` carried to the state (None: none)."""
+
+    u: np.ndarray
+    f: np.ndarray
+    x_dt: np.ndarray | None
+    f_pred: np.ndarray | None
+    jac: np.ndarray | None
 
 
 @dataclass
@@ -220,23 +234,22 @@ class Is2:
         sens[:, 12:] = sens[:, 12:] @ t_ib
         self._sens = sens
 
-    def predicted_residual(self, st: Is2State, v_com, tension) -> np.ndarray:
-        """The residual at the prior's controls from ``st`` with ``tension``, predicted:
-        the prior's end values minus v_com, plus the changes of the rigid-body states (the
-        blend) and of the tension since the prior times their sensitivities."""
+    def predicted_end_values(self, st: Is2State, tension) -> np.ndarray:
+        """The end values at the prior's controls from ``st`` with ``tension``, predicted:
+        the prior's, plus the changes of the rigid-body states (the blend) and of the
+        tension since the prior times their sensitivities."""
         pr = st.prior
         if pr is None:
-            raise ValueError("Is2.predicted_residual: the state has no prior")
-        r = pr.f - np.array([*v_com, 0.0])
+            raise ValueError("Is2.predicted_end_values: the state has no prior")
         if self._sens is None:
-            return r
+            return pr.f.copy()
         dx = st.xh[:12] - pr.xh[:12]
         dx[8] = wrap_pi(dx[8])
         t_ib = dcm_body_to_ned(*pr.xh[6:9])
         sens = self._sens.copy()
         sens[:3] = t_ib @ sens[:3]
         sens[:, 12:] = sens[:, 12:] @ t_ib.T
-        return r + sens @ np.concatenate([dx, np.asarray(tension, float) - pr.tension])
+        return pr.f + sens @ np.concatenate([dx, np.asarray(tension, float) - pr.tension])
 
     def _residual(self, st: Is2State, u, v_com, tension):
         """(residual, SM1's state at δt or None): the velocity error at the end of ΔT2 and
@@ -285,32 +298,46 @@ class Is2:
             du *= 0.05 / big
         return du
 
-    def _start(self, st: Is2State, v_com, tension):
-        """The solve's first integration: (u, residual, state at δt, Jacobian, evals). With
-        a prior and a Jacobian, at a Newton step from the prior's controls on the predicted
-        residual, the Jacobian then updated by Broyden on (prediction, integration); else
-        at the last controls (and a new Jacobian if there is none)."""
+    def first_flight(self, st: Is2State, v_com, tension) -> Is2First:
+        """The solve's first integration. With a prior and a Jacobian, at a Newton step from
+        the prior's controls on the residual predicted with ``v_com`` (which may be a
+        guess: it only chooses where to fly); else at the last controls. Pure (it may run
+        in the worker thread)."""
         jac = self.carried_jacobian(st)
-        pr = st.prior
+        pr, f_pred = st.prior, None
         if pr is None or jac is None or not np.all(np.isfinite(pr.f)):
             u = st.uh.copy()
-            r, x_dt = self._residual(st, u, v_com, tension)
-            if jac is not None:
-                return u, r, x_dt, jac, 1
-            return u, r, x_dt, self._jacobian(st, u, r, v_com, tension), 5
-        r_pred = self.predicted_residual(st, v_com, tension)
-        du = self._newton_step(jac, r_pred)
-        u = pr.u + du
-        r, x_dt = self._residual(st, u, v_com, tension)
-        if np.all(np.isfinite(r)) and du @ du > 0.0:
-            jac = jac + np.outer(r - r_pred - jac @ du, du) / (du @ du)
-        return u, r, x_dt, jac, 1
+        else:
+            f_pred = self.predicted_end_values(st, tension)
+            u = pr.u + self._newton_step(jac, f_pred - np.array([*v_com, 0.0]))
+        every = self.n_step if self.n_step <= self.n_settle else 0
+        f, smp = self.end_values(st.xh, u, tension, every)
+        x_dt = smp[0].copy() if every and np.all(np.isfinite(f)) else None
+        return Is2First(u=u, f=f, x_dt=x_dt, f_pred=f_pred, jac=jac)
 
-    def step(self, st: Is2State, v_com: np.ndarray, tension: np.ndarray) -> Is2Step:
-        """Solve for the controls from ``st``, then advance SM1 by δt. Raises
+    def _start(self, st: Is2State, v_com, tension, first: Is2First | None):
+        """(u, residual, state at δt, Jacobian, evals) after the first integration
+        (:meth:`first_flight`, or the one given, flown from ``st`` with ``tension``). With
+        a prediction, the Jacobian is Broyden-updated on (prediction, integration); with
+        no Jacobian, one is built."""
+        first = first if first is not None else self.first_flight(st, v_com, tension)
+        u, jac = first.u, first.jac
+        r = first.f - np.array([*v_com, 0.0])
+        if jac is None:
+            return u, r, first.x_dt, self._jacobian(st, u, r, v_com, tension), 5
+        if first.f_pred is not None and st.prior is not None and np.all(np.isfinite(r)):
+            du = u - st.prior.u
+            if du @ du > 0.0:
+                jac = jac + np.outer(first.f - first.f_pred - jac @ du, du) / (du @ du)
+        return u, r, first.x_dt, jac, 1
+
+    def step(self, st: Is2State, v_com: np.ndarray, tension: np.ndarray,
+             first: Is2First | None = None) -> Is2Step:
+        """Solve for the controls from ``st``, then advance SM1 by δt (``first``: the first
+        integration, flown already from ``st`` with ``tension``). Raises
         :class:`InverseError` if the Newton iteration does not converge."""
         opt = self.opt
-        u, r, x_dt, jac, evals = self._start(st, v_com, tension)
+        u, r, x_dt, jac, evals = self._start(st, v_com, tension, first)
         fresh = evals > 1
         for _ in range(opt.max_iter_is2):
             if self._converged(r):
@@ -541,6 +568,13 @@ class InverseSimulator:
 
     def _advance(self) -> None:
         opt, lay = self.opt, self.layout
+        # 0. IS2's first integration, in the worker while IS1 runs (with the preview)
+        tick = time.perf_counter()
+        if self._ahead is not None:
+            self.is2_state.prior = self._ahead.result()
+        st2 = self._blended_is2_state()
+        first = self._first_flight(st2)
+        self.profile["is2_s"] += time.perf_counter() - tick
         # 1. IS1, up to t_k + ΔT2 (with the sonar guidance on the coupled sonar at t_k)
         e_son = self.maneuver.sample(self.t)[0][:2] - self.x[lay.sonar_position][:2]
         tick = time.perf_counter()
@@ -552,15 +586,11 @@ class InverseSimulator:
         now, ahead = self._queue[0], self._queue[self.lead]
         # 2. guidance: the velocity J must have at t_k + ΔT2, corrected by the position error
         #    of the coupled model's J at t_k
-        rj_des = now.plan[1][0]  # r_J,des(t_k)
-        vz = float(ahead.plan[2][0][2]) if self.depth_control == "altitude" else 0.0
-        v_com = np.array([*ahead.u, vz]) + self.gains.guidance * (rj_des - self.hook(self.x))
+        v_com = self._v_com(ahead.u, now.plan[1][0], ahead.plan[2][0][2])
         # 3. IS2 with the IS1 tension, from its own state pulled toward the coupled model's
         tick = time.perf_counter()
-        if self._ahead is not None:
-            self.is2_state.prior = self._ahead.result()
-        st2 = self._blended_is2_state()
-        s2 = self.is2.step(st2, v_com, now.tension)
+        s2 = self.is2.step(st2, v_com, now.tension,
+                           None if first is None else first.result())
         refs = self._attitude_references(st2.xh, s2.u, now.tension)
         self._ahead = self._fly_ahead(s2)
         self.profile["is2_s"] += time.perf_counter() - tick
@@ -581,6 +611,23 @@ class InverseSimulator:
         gust = (np.zeros(3) if self._gusts is None
                 else self._gusts[:, self.k * self.steps_coupled - 1])
         self._record(u_rec, gust, now.iterations, s2.evals)
+
+    def _v_com(self, u_ahead, rj_des: np.ndarray, vz_plan: float) -> np.ndarray:
+        """v_com (eq. 4): IS1's velocity of J at t_k + ΔT2 (``u_ahead``, the plan's vertical
+        one ``vz_plan`` with depth control by altitude), plus K_G (r_J,des(t_k) − r_J)."""
+        vz = float(vz_plan) if self.depth_control == "altitude" else 0.0
+        return np.array([*u_ahead, vz]) + self.gains.guidance * (rj_des - self.hook(self.x))
+
+    def _first_flight(self, st2: Is2State) -> Future | None:
+        """IS2's first integration (:meth:`Is2.first_flight`) submitted to the worker
+        before IS1 runs, when the step's tension is known (queued by the preview) and there
+        is a prior: v_com guessed with IS1's warm start (J's planned velocity at t_k + ΔT2,
+        which IS1 mostly keeps) in place of its answer."""
+        if st2.prior is None or not self._queue or self.lead < 1:
+            return None
+        now, last = self._queue[0], self._queue[-1]
+        v_guess = self._v_com(self.is1_state.u, now.plan[1][0], last.plan[2][1][2])
+        return _background().submit(self.is2.first_flight, st2, v_guess, now.tension)
 
     def _fly_ahead(self, s2: Is2Step) -> Future | None:
         """The next step's :class:`Is2Prior`, flown in the background while the coupled
