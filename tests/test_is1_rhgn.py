@@ -233,3 +233,26 @@ def test_a_coarse_sensitivity_converges_to_the_full_answer_within_tolerance(cfg)
     assert np.max(np.abs(u_f[:, 1])) > 0.05  # IS1 steers J across toward the path
     assert np.max(np.abs(e_f - e_c)) < 0.25 * cfg.inverse.tol_is1, np.abs(e_f - e_c).max()
     assert not np.array_equal(u_f, u_c)  # the sensitivity did change
+
+
+def test_is1_flown_ahead_gives_the_same_steps_to_the_bit(cfg, turn):
+    """is1_ahead only moves the next step's warm-start prediction to the worker thread:
+    the steps (controls, states, iterations) are identical to the bit with and without it,
+    and a prediction flown from another state is not handed over."""
+    runs = {a: _is1_alone(cfg.replace(inverse={"is1_ahead": a}), turn, 4.0, with_u=True)
+            for a in (True, False)}
+    assert np.array_equal(runs[True][0], runs[False][0])
+    assert np.array_equal(runs[True][1], runs[False][1])
+    tow = helitow.trim_tow(cfg, turn.speed)
+    lay = helitow.sm2_layout(cfg.cable.n_elements)
+    st = Is1State(t=0.0, xs=tow.state.copy(), rj=tow.nodes[0].copy(),
+                  u=np.array([turn.speed, 0.0]))
+    solver = is1_solver(cfg, turn)
+    ahead = is1.Is1Ahead(solver.models, st, cfg, turn.with_depth(tow.sonar_depth),
+                         cfg.inverse, None, st.u)
+    pf = ahead._future.result()[0]
+    assert ahead.take(0.0, st.xs, st.rj, pf) is not None  # its own start: handed over
+    moved = lay.translate(st.xs, np.array([0.01, 0.0]))
+    assert ahead.take(0.0, moved, st.rj, pf) is None
+    assert ahead.take(0.1, st.xs, st.rj, pf) is None
+    assert ahead.take(0.0, st.xs, st.rj, pf + 1e-9) is None

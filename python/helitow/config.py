@@ -290,29 +290,30 @@ class Helicopter:
 class Inverse:
     """Inverse simulation (seed §3): step dt [s]; IS1 settling time settle_is1 [s] and
     tolerance tol_is1 [m]; IS2 settling time settle_is2 [s] and tolerance tol_is2 [m/s];
-    guidance gain K_G [1/s]; attitude gains (k_phi, k_theta, k_psi) [rad/rad] (roll error
-    to lateral cyclic, pitch to longitudinal cyclic, yaw to tail-rotor collective);
-    position gains (k_x, k_y, k_h) [rad/m] (body-axis errors of the suspension point to
-    longitudinal cyclic, lateral cyclic and collective); each loop can be switched off.
-    is1_targets [s]: look-ahead times of IS1's sonar targets (multiples of dt, the largest
-    settle_is1); is1_preview: IS1 runs settle_is2 ahead of IS2; is2_blend: fraction of the
-    coupled rigid-body state blended into IS2's SM1 state per step; is2_ahead: IS2's next
-    first residual flown ahead in a background thread; is2_steps_per_passage:
-    RK4 steps of IS2's SM1 per blade passage 2π/(4Ω); feedback_substeps: the feedback is
-    recomputed this many times per step. is1_method: "seed" (the seed's kinematic update,
-    §3.2) or "rhgn" (receding-horizon Gauss-Newton, :mod:`helitow.is1`) with its horizon
-    max(settle_is1, is1_horizon_factor L/V) capped at is1_horizon_max [s], is1_knots
-    velocity knots, regularisation weights is1_smooth and is1_rate [s^2], Jacobian refresh
-    is1_jac_every steps, finite-difference step is1_fd_step [m/s] and initial
-    Levenberg-Marquardt damping is1_lm_damping; the sensitivity's SM2 with is1_jac_elements
-    cable elements (0: cable.n_elements; else a divisor of it), IS1's SM2 RK4 step at most
-    is1_max_step [s] (0: simulation.dt; always below the stable step), and is1_threads
-    rayon workers for the batched predictions (0: rayon's default, RAYON_NUM_THREADS or
-    the cores); is1_integrator: the rhgn predictions' SM2 integrator, "rk4" (at the step
-    above) or "imex" (ARS(2,3,2), helitow_core::imex) at the largest step dividing dt
-    below is1_imex_step [s] and is1_imex_travel / V [s] (V the maneuver's top speed: the
-    explicit part's stability limit falls with speed). depth_control: what tracks the
-    maneuver's depth profile ("none": the wing fixed at its trim incidence; "wing": the
+    guidance gain K_G [1/s]; attitude gains (k_phi, k_theta, k_psi) [rad/rad] (roll error to
+    lateral cyclic, pitch to longitudinal cyclic, yaw to tail-rotor collective); position
+    gains (k_x, k_y, k_h) [rad/m] (body-axis errors of the suspension point to longitudinal
+    cyclic, lateral cyclic and collective); each loop can be switched off. is1_targets [s]:
+    look-ahead times of IS1's sonar targets (multiples of dt, the largest settle_is1);
+    is1_preview: IS1 runs settle_is2 ahead of IS2; is2_blend: fraction of the coupled
+    rigid-body state blended into IS2's SM1 state per step; is2_ahead: IS2's next first
+    residual flown ahead in a background thread; is1_ahead: the next rhgn step's warm-start
+    prediction flown ahead in that thread (the same answers to the bit);
+    is2_steps_per_passage: RK4 steps of IS2's SM1 per blade passage 2π/(4Ω);
+    feedback_substeps: the feedback is recomputed this many times per step. is1_method:
+    "seed" (the seed's kinematic update, §3.2) or "rhgn" (receding-horizon Gauss-Newton,
+    :mod:`helitow.is1`) with its horizon max(settle_is1, is1_horizon_factor L/V) capped at
+    is1_horizon_max [s], is1_knots velocity knots, regularisation weights is1_smooth and
+    is1_rate [s^2], Jacobian refresh is1_jac_every steps, finite-difference step is1_fd_step
+    [m/s] and initial Levenberg-Marquardt damping is1_lm_damping; the sensitivity's SM2 with
+    is1_jac_elements cable elements (0: cable.n_elements; else a divisor of it), IS1's SM2
+    RK4 step at most is1_max_step [s] (0: simulation.dt; always below the stable step), and
+    is1_threads rayon workers for the batched predictions (0: rayon's default,
+    RAYON_NUM_THREADS or the cores); is1_integrator: the rhgn predictions' SM2 integrator,
+    "rk4" (at the step above) or "imex" (ARS(2,3,2), helitow_core::imex) at the largest step
+    dividing dt below is1_imex_step [s] and is1_imex_travel / V [s] (V the maneuver's top
+    speed: the explicit part's stability limit falls with speed). depth_control: what tracks
+    the maneuver's depth profile ("none": the wing fixed at its trim incidence; "wing": the
     sonar's wing incidence; "winch": the pay-out rate of the winch; "altitude": the
     helicopter's climb rate),
     IS1's third knot channel, its depth residual weighted by is1_depth_weight."""
@@ -330,6 +331,7 @@ class Inverse:
     is2_steps_per_passage: int = _f("int>=1<=1000")
     is2_blend: float = _f("[0,1]")
     is2_ahead: bool = _f("bool")
+    is1_ahead: bool = _f("bool")
     guidance: bool = _f("bool")
     guidance_gain: float = _f(">=0", "1/s")
     sonar_guidance_gain: float = _f(">=0", "1/s")

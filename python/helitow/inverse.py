@@ -53,6 +53,7 @@ from .heli import heli_model, trim_helicopter
 from .is1 import Is1, Is1Rhgn, Is1State, Is1Step, is1_solver, is1_step_size
 from .is1_depth import Is1Depth, embed_winch, winch_elements
 from .maneuvers import Maneuver
+from .numerics import background
 from .results import InverseResult
 from .states import StateLayout, coupled_layout, heli_layout, sm2_layout
 from .tow import trim_tow
@@ -63,17 +64,13 @@ __all__ = ["inverse_simulate", "InverseSimulator", "InverseResult", "InverseErro
            "Is2Step", "is1_solver", "is1_step_size", "is2_step_size"]
 
 _HELI = heli_layout()  # the SM1 state alone (IS2's)
-_POOL: list[ThreadPoolExecutor] = []  # the worker thread of IS2's flights ahead
 _FD = 1e-4  # finite-difference step of IS2's sensitivities (rad, m/s, rad/s, m)
 _FD_TENSION = 10.0  # N, the same for the tension
 
 
 def _background() -> ThreadPoolExecutor:
-    """The worker thread that flies IS2's priors (created at first use; the Rust
-    integration releases the GIL, so it runs beside the coupled model and IS1)."""
-    if not _POOL:
-        _POOL.append(ThreadPoolExecutor(max_workers=1, thread_name_prefix="helitow-is2"))
-    return _POOL[0]
+    """The worker thread that flies IS2's priors (:func:`helitow.numerics.background`)."""
+    return background()
 
 
 # ----------------------------------------------------------------------------- IS2

@@ -38,6 +38,7 @@ from __future__ import annotations
 
 import functools
 import math
+from concurrent.futures import Future
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -47,6 +48,7 @@ import helitow._core as _core
 from .config import Config
 from .errors import ConfigError, HelitowError, InverseError
 from .maneuvers import Maneuver
+from .numerics import background
 from .states import sm2_layout
 from .tow import sm2_model
 
@@ -393,34 +395,76 @@ class _Horizon:
         return y, smp, aux, self.jacobian(pf, y, smp=smp)
 
 
+def _warm_start(hz: _Horizon, p_old: np.ndarray | None, u_prev: np.ndarray,
+                dt: float) -> np.ndarray:
+    """The knot values (K+1, 2) a step starts from: the previous plan shifted by δt (the
+    knots are fixed relative to t), or J's current velocity ``u_prev`` at every knot."""
+    k, knots, c, s = hz.k, hz.knots, hz.c, hz.s
+    if p_old is None:
+        along = c[0] * u_prev[0] + s[0] * u_prev[1]
+        across = -s[0] * u_prev[0] + c[0] * u_prev[1]
+        return np.tile([along, across], (k + 1, 1))
+    return np.column_stack([np.interp(knots + dt, knots, p_old[:, 0]),
+                            np.interp(knots + dt, knots, p_old[:, 1])])
+
+
+class Is1Ahead:
+    """The next rhgn step's warm-start prediction, flown in the worker thread
+    (:func:`helitow.numerics.background`) while the main thread runs IS2 and the coupled
+    model. It is the same Rust call with the same inputs as the step's own, so the answers
+    are the same to the bit; :meth:`take` hands it over only when the step starts from
+    that very state, point and plan."""
+
+    def __init__(self, models: Is1Models, st: Is1State, cfg, man, opt, p_old, u_prev):
+        self.key = (st.t, st.xs.copy(), st.rj.copy())
+        self._future: Future = background().submit(
+            self._fly, models, st.t, self.key[1], self.key[2], cfg, man, opt,
+            None if p_old is None else p_old.copy(), u_prev.copy())
+
+    @staticmethod
+    def _fly(models, t, xs, rj, cfg, man, opt, p_old, u_prev):
+        hz = _Horizon(models, t, xs, rj, cfg, man, opt, RhgnMemo(), None)
+        pf = _warm_start(hz, p_old, u_prev, opt.dt).reshape(-1).copy()
+        return pf, hz.predict(pf)
+
+    def take(self, t: float, xs: np.ndarray, rj: np.ndarray, pf: np.ndarray):
+        """(sonar xy, samples, outputs) of the prediction along ``pf`` from (t, xs, rj), or
+        None if it was flown from another start."""
+        t0, xs0, rj0 = self.key
+        pf0, pred = self._future.result()
+        if (t0 == t and np.array_equal(xs0, xs) and np.array_equal(rj0, rj)
+                and np.array_equal(pf0, pf)):
+            return pred
+        return None
+
+
 def rhgn_step(model, t: float, xs: np.ndarray, rj: np.ndarray, cfg, man, opt, dt_sm2: float,
               memo: RhgnMemo, u_prev: np.ndarray, sonar_error=None,
-              models: Is1Models | None = None) -> RhgnStep:
+              models: Is1Models | None = None, ahead: Is1Ahead | None = None) -> RhgnStep:
     """One receding-horizon Gauss–Newton IS1 step from time ``t``: SM2 state ``xs``, J at
     ``rj`` (3,), ``u_prev`` (2,) J's current planned velocity (the warm start of the first
     step). ``memo`` is updated in place. ``models``: the SM2 models (default: ``model`` at
-    step ``dt_sm2`` for everything). Raises :class:`Is1Failure`."""
+    step ``dt_sm2`` for everything); ``ahead``: the warm start's prediction flown ahead
+    (:class:`Is1Ahead`), used when it was flown from this very state and plan. Raises
+    :class:`Is1Failure`."""
     if models is None:
         env = cfg.environment
         inputs = _core.Sm2Inputs(np.asarray(env.current, float), np.asarray(env.wind, float),
                                  cfg.sonar.wing_incidence)
         models = Is1Models(model, dt_sm2, model, dt_sm2, 1, inputs, opt.is1_threads)
     hz = _Horizon(models, t, xs, rj, cfg, man, opt, memo, sonar_error)
-    k, knots, c, s, dt = hz.k, hz.knots, hz.c, hz.s, opt.dt
-    # warm start: the previous plan shifted by δt (knots are fixed relative to t)
-    if memo.p is None:
-        along = c[0] * u_prev[0] + s[0] * u_prev[1]
-        across = -s[0] * u_prev[0] + c[0] * u_prev[1]
-        p0 = np.tile([along, across], (k + 1, 1))
-    else:
-        old = memo.p
-        p0 = np.column_stack([np.interp(knots + dt, knots, old[:, 0]),
-                              np.interp(knots + dt, knots, old[:, 1])])
-    reg, reg_res = regularisation(opt, k, p0[0].copy())
+    p0 = _warm_start(hz, memo.p, u_prev, opt.dt)
+    reg, reg_res = regularisation(opt, hz.k, p0[0].copy())
     pf = p0.reshape(-1).copy()
     jac = memo.jac
     need = jac is None or jac.shape != (2 * hz.m, hz.npar) or memo.jac_age >= opt.is1_jac_every
-    y, smp, aux, jac_new = hz.start(pf, need)
+    pred = None if ahead is None else ahead.take(t, xs, rj, pf)
+    if pred is None:
+        y, smp, aux, jac_new = hz.start(pf, need)
+    else:  # the warm start's prediction, flown ahead in the worker (the same call)
+        memo.n_pred += 1
+        y, smp, aux = pred
+        jac_new = hz.jacobian(pf, y, smp=smp) if need and y is not None else None
     if y is None:
         raise InverseError(f"IS1 (rhgn) at t = {t:.1f} s: the SM2 prediction of the warm "
                            f"start diverged", step="IS1", hint=_DIVERGED)
@@ -671,12 +715,21 @@ class Is1Rhgn:
         self.models = is1_models(config, maneuver.max_speed, dt_sm2)
         self.model, self.dt_sm2 = self.models.model, self.models.dt
         self.memo = RhgnMemo()
+        self._ahead: Is1Ahead | None = None
 
     def step(self, st: Is1State, sonar_error: np.ndarray | None = None) -> Is1Step:
+        """One rhgn step; then the next step's warm-start prediction is flown ahead in the
+        worker thread (with ``[inverse] is1_ahead``)."""
+        ahead, self._ahead = self._ahead, None
         r = rhgn_step(self.model, st.t, st.xs, st.rj, self.config, self.maneuver, self.opt,
-                      self.dt_sm2, self.memo, st.u, sonar_error, self.models)
-        return Is1Step(t=st.t, u=r.u, xs=r.xs, rj=r.rj_next, tension=r.tension,
-                       iterations=r.iters, plan=r.plan)
+                      self.dt_sm2, self.memo, st.u, sonar_error, self.models, ahead)
+        s1 = Is1Step(t=st.t, u=r.u, xs=r.xs, rj=r.rj_next, tension=r.tension,
+                     iterations=r.iters, plan=r.plan)
+        if self.opt.is1_ahead:
+            nxt = s1.next_state(self.opt.dt)
+            self._ahead = Is1Ahead(self.models, nxt, self.config, self.maneuver, self.opt,
+                                   self.memo.p, nxt.u)
+        return s1
 
 
 def is1_solver(config: Config, maneuver: Maneuver, dt_sm2: float | None = None) -> Is1 | Is1Rhgn:

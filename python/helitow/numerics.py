@@ -7,6 +7,7 @@ helicopter trim).
 from __future__ import annotations
 
 from collections.abc import Callable
+from concurrent.futures import ThreadPoolExecutor
 from typing import Any
 
 import numpy as np
@@ -77,3 +78,15 @@ def newton(fun: Residual, z0: np.ndarray, names: list[str], *, tol: float, max_i
     raise TrimError(f"{what} did not converge in {max_iter} iterations "
                     f"(|R| = {hist[-1]:.3e}, tolerance {tol:.1e})",
                     dict(zip(names, map(float, r))), max_iter, hist)
+
+
+_POOL: list[ThreadPoolExecutor] = []
+
+
+def background() -> ThreadPoolExecutor:
+    """The one worker thread of the inverse simulation's work flown ahead (IS1's next
+    warm-start prediction, IS2's priors), created at first use. The Rust integrations
+    release the GIL, so it runs beside the main thread's coupled model and solves."""
+    if not _POOL:
+        _POOL.append(ThreadPoolExecutor(max_workers=1, thread_name_prefix="helitow-ahead"))
+    return _POOL[0]
