@@ -393,9 +393,46 @@ pub fn airframe_loads(inp: &AirframeInput, p: &AirframeParams) -> (V3, V3) {
 
 /// As [`airframe_loads`], with the components.
 pub fn airframe_loads_detailed(inp: &AirframeInput, p: &AirframeParams) -> AirframeOut {
+    airframe_loads_in(inp, p, &TailFlow::new(inp, &p.stabilator))
+}
+
+/// Total airframe force and moment (as [`airframe_loads`]) and the tail rotor's air
+/// velocity (as [`tail_rotor_air_velocity`]), sharing the aircraft angles and the
+/// main-rotor wash at the tail (the same values, computed once).
+pub fn airframe_loads_and_tail_velocity(inp: &AirframeInput, p: &AirframeParams) -> ((V3, V3), V3) {
+    let tf = TailFlow::new(inp, &p.stabilator);
+    let o = airframe_loads_in(inp, p, &tf);
+    (
+        (o.total.force, o.total.moment),
+        tail_rotor_air_velocity_in(inp, p, &tf),
+    )
+}
+
+/// The aircraft angles [deg] ([`aircraft_angles_deg`]) and the main-rotor wash at the tail
+/// (the stabilator's wash tables), shared by the stabilator, the fin and the tail rotor.
+struct TailFlow {
+    alpha_ac: f64,
+    beta_ac: f64,
+    wash: V3,
+}
+
+impl TailFlow {
+    #[inline]
+    fn new(inp: &AirframeInput, stab: &StabilatorParams) -> Self {
+        let (alpha_ac, beta_ac) = aircraft_angles_deg(&inp.v_b);
+        TailFlow {
+            alpha_ac,
+            beta_ac,
+            wash: wash_correction(inp, &stab.ekx, &stab.ekz),
+        }
+    }
+}
+
+fn airframe_loads_in(inp: &AirframeInput, p: &AirframeParams, tf: &TailFlow) -> AirframeOut {
     let (fuselage, alpha_wf_deg, psi_wf_deg, q_fuselage) = fuselage_loads(inp, &p.fuselage);
-    let (stabilator, stab_incidence_deg, stab_alpha_deg) = stabilator_loads(inp, &p.stabilator);
-    let (fin, fin_beta_deg) = fin_loads(inp, &p.fin, &p.stabilator);
+    let (stabilator, stab_incidence_deg, stab_alpha_deg) =
+        stabilator_loads_in(inp, &p.stabilator, tf);
+    let (fin, fin_beta_deg) = fin_loads_in(inp, &p.fin, tf);
     let hub = point_drag(inp, p.hub_drag_area, p.hub_position);
     AirframeOut {
         fuselage,
@@ -522,16 +559,23 @@ fn surface_force(v: V3, xs: V3, ys: V3, zs: V3, area: f64, tab: &Table1, rho: f6
 
 /// Stabilator loads; also returns the incidence and the local α [deg].
 pub fn stabilator_loads(inp: &AirframeInput, s: &StabilatorParams) -> (Loads, f64, f64) {
+    stabilator_loads_in(inp, s, &TailFlow::new(inp, s))
+}
+
+fn stabilator_loads_in(
+    inp: &AirframeInput,
+    s: &StabilatorParams,
+    tf: &TailFlow,
+) -> (Loads, f64, f64) {
     let inc = s.schedule.incidence_deg(inp.speed_kt, inp.collective_pct);
     if s.area == 0.0 {
         return (Loads::default(), inc, 0.0);
     }
-    let (alpha_ac, _) = aircraft_angles_deg(&inp.v_b);
-    let eta = s.eta.eval(0, alpha_ac).max(0.0);
-    let eps = s.eps.eval(0, alpha_ac).to_radians();
+    let eta = s.eta.eval(0, tf.alpha_ac).max(0.0);
+    let eps = s.eps.eval(0, tf.alpha_ac).to_radians();
     let u = inp.v_b;
     let v_free = eta.sqrt() * V3::new(u.x, u.y, u.z - u.x * eps);
-    let v = v_free + wash_correction(inp, &s.ekx, &s.ekz) + inp.omega_b.cross(&s.position);
+    let v = v_free + tf.wash + inp.omega_b.cross(&s.position);
     let (si, ci) = inc.to_radians().sin_cos();
     let xs = V3::new(ci, 0.0, -si);
     let ys = V3::new(0.0, 1.0, 0.0);
@@ -550,16 +594,19 @@ pub fn stabilator_loads(inp: &AirframeInput, s: &StabilatorParams) -> (Loads, f6
 /// Fin loads; also returns the local sideslip [deg]. `stab` supplies the main-rotor wash
 /// factors at the tail.
 pub fn fin_loads(inp: &AirframeInput, f: &FinParams, stab: &StabilatorParams) -> (Loads, f64) {
+    fin_loads_in(inp, f, &TailFlow::new(inp, stab))
+}
+
+fn fin_loads_in(inp: &AirframeInput, f: &FinParams, tf: &TailFlow) -> (Loads, f64) {
     if f.area == 0.0 {
         return (Loads::default(), 0.0);
     }
-    let (_, beta_ac) = aircraft_angles_deg(&inp.v_b);
-    let eta = f.eta.eval(0, beta_ac).max(0.0);
-    let sigma = f.sidewash_scale * f.sidewash.eval(0, beta_ac).to_radians();
+    let eta = f.eta.eval(0, tf.beta_ac).max(0.0);
+    let sigma = f.sidewash_scale * f.sidewash.eval(0, tf.beta_ac).to_radians();
     let u = inp.v_b;
     let mut v = eta.sqrt() * V3::new(u.x, u.y - u.x * sigma, u.z) + inp.omega_b.cross(&f.position);
     if f.rotor_wash {
-        v += wash_correction(inp, &stab.ekx, &stab.ekz);
+        v += tf.wash;
     }
     let xs = V3::new(1.0, 0.0, 0.0);
     let ys = V3::new(0.0, 0.0, -1.0);
@@ -580,13 +627,15 @@ pub fn fin_loads(inp: &AirframeInput, f: &FinParams, stab: &StabilatorParams) ->
 /// fuselage downwash at the tail, main-rotor wash at the tail). The tail rotor adds
 /// ω × r_TR itself.
 pub fn tail_rotor_air_velocity(inp: &AirframeInput, p: &AirframeParams) -> V3 {
-    let (alpha_ac, beta_ac) = aircraft_angles_deg(&inp.v_b);
-    let eta = p.fin.eta.eval(0, beta_ac).max(0.0);
-    let sigma = p.fin.sidewash_scale * p.fin.sidewash.eval(0, beta_ac).to_radians();
-    let eps = p.stabilator.eps.eval(0, alpha_ac).to_radians();
+    tail_rotor_air_velocity_in(inp, p, &TailFlow::new(inp, &p.stabilator))
+}
+
+fn tail_rotor_air_velocity_in(inp: &AirframeInput, p: &AirframeParams, tf: &TailFlow) -> V3 {
+    let eta = p.fin.eta.eval(0, tf.beta_ac).max(0.0);
+    let sigma = p.fin.sidewash_scale * p.fin.sidewash.eval(0, tf.beta_ac).to_radians();
+    let eps = p.stabilator.eps.eval(0, tf.alpha_ac).to_radians();
     let u = inp.v_b;
-    eta.sqrt() * V3::new(u.x, u.y - u.x * sigma, u.z - u.x * eps)
-        + wash_correction(inp, &p.stabilator.ekx, &p.stabilator.ekz)
+    eta.sqrt() * V3::new(u.x, u.y - u.x * sigma, u.z - u.x * eps) + tf.wash
 }
 
 #[cfg(test)]

@@ -14,7 +14,7 @@
 use nalgebra::{SMatrix, SVector};
 
 use super::airframe::{
-    airframe_loads, interference_skew, tail_rotor_air_velocity, AirframeInput, AirframeParams,
+    airframe_loads_and_tail_velocity, interference_skew, AirframeInput, AirframeParams,
 };
 use super::main_rotor::{
     pitt_peters, rotor_aero, BladeAero, BladeFrame, BladeKinematics, HubMotion, MainRotorParams,
@@ -228,13 +228,12 @@ pub fn heli_rhs<A: SectionAero>(
             collective_pct: 100.0 * (theta0 - c0) / (c1 - c0),
             speed_kt,
         };
-        let af = airframe_loads(&af_in, &p.airframe);
+        // the tail rotor sees the flow at the tail (fin pressure loss, sidewash, washes)
+        let (af, v_tail) = airframe_loads_and_tail_velocity(&af_in, &p.airframe);
         f_other += af.0;
         m_other += af.1;
         out.airframe_force = af.0;
         out.airframe_moment = af.1;
-        // the tail rotor sees the flow at the tail (fin pressure loss, sidewash, washes)
-        let v_tail = tail_rotor_air_velocity(&af_in, &p.airframe);
         let tr = tail_rotor(&v_tail, &w, theta_tr, x[I_NU_TR], p.rho, speed_kt, &p.tail);
         f_other += tr.force;
         m_other += tr.moment;
