@@ -253,7 +253,7 @@ pub fn heli_rhs<A: SectionAero>(
     let centripetal = w.cross(&w.cross(&r.hub));
     let kin: [BladeKinematics; NB] =
         std::array::from_fn(|i| BladeKinematics::new(&frames[i], x[I_BDOT + i], &w_s, r));
-    let residual = |a: &[f64; 10]| -> ([f64; 10], V3, V3, V3) {
+    let residual = |a: &[f64; 10]| -> [f64; 10] {
         let vd = V3::new(a[0], a[1], a[2]);
         let wd = V3::new(a[3], a[4], a[5]);
         let a_o = t_sb * (vd + wxv + wd.cross(&r.hub) + centripetal);
@@ -276,13 +276,20 @@ pub fn heli_rhs<A: SectionAero>(
         res[3] = rr.x;
         res[4] = rr.y;
         res[5] = rr.z;
-        (res, ms, m_rot, f_rot)
+        res
     };
     let zero = [0.0; 10];
-    let (r0, _, _, _) = residual(&zero);
+    let r0 = residual(&zero);
     let mat = acceleration_matrix(&kin, &t_sb, p);
     let a = solve_accelerations(&mat, &r0, inp.frozen_body);
-    let (res, ms, m_rot, f_rot) = residual(&a);
+    // the residual is affine in a (exactly: residual(a) = r0 + A a), so the loads at the
+    // solution follow from its rows without a third evaluation of the blades
+    let res_v = mat * SVector::<f64, 10>::from_column_slice(&a);
+    let res: [f64; 10] = std::array::from_fn(|j| r0[j] + res_v[j]);
+    let (vd, wd) = (V3::new(a[0], a[1], a[2]), V3::new(a[3], a[4], a[5]));
+    let f_rot = (vd + wxv) * p.fuselage_mass - f_other - V3::new(res[0], res[1], res[2]);
+    let m_rot = p.inertia * wd + wxiw - m_other - V3::new(res[3], res[4], res[5]);
+    let ms = t_sb * (m_rot - r.hub.cross(&f_rot));
     out.power_mr = r.omega * ms.z;
     out.power_tr = power_tr;
     out.rotor_moment = m_rot;
