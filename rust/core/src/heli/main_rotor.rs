@@ -703,17 +703,24 @@ impl BladeKinematics {
     pub fn linear(&self, p: &MainRotorParams) -> BladeLinear {
         let f = &self.f;
         let (m, sb, ib) = (p.blade_mass, p.s_beta, p.i_beta);
-        let hx = self.hinge.cross_matrix();
-        let ex = f.e_rb.cross_matrix();
+        let (hg, e) = (&self.hinge, &f.e_rb);
+        let hx = hg.cross_matrix();
+        let ex = e.cross_matrix();
         let f_dw = hx * m + ex * sb;
-        let f_b = -f.h.cross(&f.e_rb) * sb;
-        let mh_dw = ex * hx * sb - (M3::identity() - f.e_rb * f.e_rb.transpose()) * ib;
-        let mh_b = -(f.h - f.e_rb * f.h.dot(&f.e_rb)) * ib;
+        let f_b = -f.h.cross(e) * sb;
+        // products of cross matrices by [a]×[b]× = b aᵀ − (a·b) I (no 3 × 3 products):
+        // M_O/ω̇ = [hinge]× F/ω̇ + S_β [e_rβ]×[hinge]× − I_β (I − e_rβ e_rβᵀ)
+        let (he, hh) = (hg.dot(e), hg.dot(hg));
+        let e_ht = e * hg.transpose();
+        let h_et = hg * e.transpose();
+        let m_dw = (hg * hg.transpose()) * m + (e_ht + h_et) * sb + (e * e.transpose()) * ib
+            - M3::identity() * (hh * m + 2.0 * he * sb + ib);
+        let mh_b = -(f.h - e * f.h.dot(e)) * ib;
         BladeLinear {
             f_dw,
             f_b,
             m_ao: -(hx * m) - ex * sb,
-            m_dw: hx * f_dw + mh_dw,
+            m_dw,
             m_b: self.hinge.cross(&f_b) + mh_b,
             r_ao: f.e_p * sb,
             r_dw: f.h * ib + self.hinge.cross(&f.e_p) * sb,

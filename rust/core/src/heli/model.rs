@@ -357,10 +357,11 @@ fn acceleration_matrix<A: SectionAero>(
         }
         mat[(6 + i, 6 + i)] = l.r_b;
     }
-    let f_ao = M3::identity() * (-(NB as f64) * r.blade_mass);
+    // ∂F_S/∂a_O = f_ao I
+    let f_ao = -(NB as f64) * r.blade_mass;
     // ∂F_S/∂v̇, ∂F_S/∂ω̇, ∂M_S/∂v̇, ∂M_S/∂ω̇ (S axes), then to the body and about its origin
-    let fv = tt * (f_ao * t_sb);
-    let fw = tt * (f_ao * ao_w + f_dw * t_sb);
+    let fv = tt * (t_sb * f_ao);
+    let fw = tt * (ao_w * f_ao + f_dw * t_sb);
     let mv = tt * (m_ao * t_sb) + hub_x * fv;
     let mw = tt * (m_ao * ao_w + m_dw * t_sb) + hub_x * fw;
     let m_f = M3::identity() * p.fuselage_mass;
