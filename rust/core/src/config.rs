@@ -17,7 +17,7 @@ use crate::heli::airframe::{
     station_to_body, AirframeGeometry, AirframeParams, AirframeTables, StabSchedule, A1_BREAKPOINTS,
 };
 use crate::heli::main_rotor::{MainRotorParams, Quadrature, SectionAero};
-use crate::heli::model::{HeliParams, N_BLADES};
+use crate::heli::model::{HeliConsts, HeliParams, N_BLADES};
 use crate::heli::tables::{Airfoil, Table1, Table2, SC1095_MACH};
 use crate::heli::tail_rotor::TailRotorParams;
 use crate::math::{M3, V3};
@@ -492,7 +492,9 @@ impl Helicopter {
             suspension_point: self.suspension_point(),
             collective_range: (self.collective_range[0], self.collective_range[1]),
             aero: true,
-        })
+            consts: HeliConsts::UNSET,
+        }
+        .derived())
     }
 }
 

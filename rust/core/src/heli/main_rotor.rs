@@ -157,7 +157,12 @@ impl MainRotorParams {
 
     /// Body → shaft rotation T_SB (v_S = T_SB v_B).
     pub fn t_sb(&self) -> M3 {
-        let (s, c) = self.shaft_tilt.sin_cos();
+        Self::t_sb_from_sin_cos(self.shaft_tilt.sin_cos())
+    }
+
+    /// T_SB from the sine and cosine of the shaft tilt.
+    #[inline]
+    pub fn t_sb_from_sin_cos((s, c): (f64, f64)) -> M3 {
         M3::new(c, 0.0, s, 0.0, 1.0, 0.0, -s, 0.0, c)
     }
 

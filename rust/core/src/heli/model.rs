@@ -20,7 +20,7 @@ use super::main_rotor::{
     pitt_peters, rotor_aero, BladeAero, BladeFrame, BladeKinematics, HubMotion, MainRotorParams,
     RotorBlades, SectionAero,
 };
-use super::tail_rotor::{tail_rotor, TailRotorParams};
+use super::tail_rotor::{tail_rotor_with, TailRotorParams, TailTrig};
 #[cfg(test)]
 use crate::math::dcm_body_to_ned;
 use crate::math::{dcm_from_sin_cos, euler_rates_sin_cos, put3, v3, M3, V3};
@@ -90,6 +90,77 @@ pub struct HeliParams<A: SectionAero> {
     pub collective_range: (f64, f64),
     /// Enable aerodynamics (false: pure rigid-body + blade dynamics, for momentum tests).
     pub aero: bool,
+    /// Constants derived from the parameters above ([`HeliParams::derived`]).
+    pub consts: HeliConsts,
+}
+
+/// The trigonometry of the model's constant angles (shaft tilt, swashplate phase, tail-rotor
+/// cant and δ3), computed once at model build by [`HeliParams::derived`]. Each use checks
+/// that its angles are still those of the parameters and else computes them again, so a
+/// parameter changed after the build (tests do) is never paired with stale values.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct HeliConsts {
+    shaft_tilt: f64,
+    swashplate_phase: f64,
+    /// sin, cos of the shaft tilt and of the swashplate phase.
+    tilt_sc: (f64, f64),
+    phase_sc: (f64, f64),
+    tail: Option<TailTrig>,
+}
+
+impl HeliConsts {
+    /// Not derived yet: every use computes the values (call [`HeliParams::derived`]).
+    pub const UNSET: HeliConsts = HeliConsts {
+        shaft_tilt: f64::NAN,
+        swashplate_phase: f64::NAN,
+        tilt_sc: (f64::NAN, f64::NAN),
+        phase_sc: (f64::NAN, f64::NAN),
+        tail: None,
+    };
+
+    pub fn new(rotor: &MainRotorParams, tail: &TailRotorParams) -> Self {
+        HeliConsts {
+            shaft_tilt: rotor.shaft_tilt,
+            swashplate_phase: rotor.swashplate_phase,
+            tilt_sc: rotor.shaft_tilt.sin_cos(),
+            phase_sc: rotor.swashplate_phase.sin_cos(),
+            tail: Some(TailTrig::new(tail)),
+        }
+    }
+
+    #[inline]
+    fn tilt_sin_cos(&self, r: &MainRotorParams) -> (f64, f64) {
+        if self.shaft_tilt.to_bits() == r.shaft_tilt.to_bits() {
+            self.tilt_sc
+        } else {
+            r.shaft_tilt.sin_cos()
+        }
+    }
+
+    #[inline]
+    fn phase_sin_cos(&self, r: &MainRotorParams) -> (f64, f64) {
+        if self.swashplate_phase.to_bits() == r.swashplate_phase.to_bits() {
+            self.phase_sc
+        } else {
+            r.swashplate_phase.sin_cos()
+        }
+    }
+
+    #[inline]
+    fn tail_trig(&self, t: &TailRotorParams) -> TailTrig {
+        match self.tail {
+            Some(tt) if tt.is_for(t) => tt,
+            _ => TailTrig::new(t),
+        }
+    }
+}
+
+impl<A: SectionAero> HeliParams<A> {
+    /// These parameters with their derived constants computed (the one place they are).
+    pub fn derived(mut self) -> Self {
+        self.consts = HeliConsts::new(&self.rotor, &self.tail);
+        self
+    }
 }
 
 /// Inputs besides the state.
@@ -160,7 +231,7 @@ pub fn heli_rhs<A: SectionAero>(
     let [theta0, a1s, b1s, theta_tr] = inp.controls;
 
     // --- main rotor aerodynamics (independent of the accelerations)
-    let t_sb = r.t_sb();
+    let t_sb = MainRotorParams::t_sb_from_sin_cos(p.consts.tilt_sin_cos(r));
     let w_s = t_sb * w;
     let v_o = t_sb * (v_air + w.cross(&r.hub));
     let hub = HubMotion { v_air: v_o, w: w_s };
@@ -170,7 +241,7 @@ pub fn heli_rhs<A: SectionAero>(
     let (mut f_aero, mut m_aero) = (V3::zeros(), V3::zeros());
     if p.aero {
         // θ_i = θ0 − A1s cos(ψ_i + δ_sp) − B1s sin(ψ_i + δ_sp)
-        let (sd, cd) = r.swashplate_phase.sin_cos();
+        let (sd, cd) = p.consts.phase_sin_cos(r);
         let blades = RotorBlades {
             frames,
             beta_dot: [x[I_BDOT], x[I_BDOT + 1], x[I_BDOT + 2], x[I_BDOT + 3]],
@@ -234,7 +305,10 @@ pub fn heli_rhs<A: SectionAero>(
         m_other += af.1;
         out.airframe_force = af.0;
         out.airframe_moment = af.1;
-        let tr = tail_rotor(&v_tail, &w, theta_tr, x[I_NU_TR], p.rho, speed_kt, &p.tail);
+        let trig = p.consts.tail_trig(&p.tail);
+        let tr = tail_rotor_with(
+            &v_tail, &w, theta_tr, x[I_NU_TR], p.rho, speed_kt, &p.tail, &trig,
+        );
         f_other += tr.force;
         m_other += tr.moment;
         power_tr = tr.power;
@@ -469,6 +543,38 @@ mod tests {
                 + (wb_i - e * wb_i.dot(&e)) * r.i_beta;
         }
         (lin, ang)
+    }
+
+    #[test]
+    fn constant_angles_changed_after_the_build_are_not_paired_with_stale_trigonometry() {
+        let mut x = [0.0; N_STATES];
+        x[0] = 30.0;
+        x[3] = 0.1;
+        x[I_BETA..I_BETA + NB].copy_from_slice(&[0.05; NB]);
+        x[I_NU] = 0.04;
+        let inp = HeliInput {
+            controls: [0.25, 0.02, 0.03, 0.15],
+            ..Default::default()
+        };
+        let edit = |p: &mut HeliParams<_>| {
+            p.rotor.shaft_tilt += 0.05;
+            p.rotor.swashplate_phase += 0.1;
+            p.tail.cant += 0.1;
+            p.tail.delta3 += 0.1;
+        };
+        let mut stale = uh60();
+        edit(&mut stale);
+        let mut fresh = uh60();
+        edit(&mut fresh);
+        fresh = fresh.derived();
+        assert_ne!(stale.consts, fresh.consts);
+        let (mut d1, mut d2, mut d0) = ([0.0; N_STATES], [0.0; N_STATES], [0.0; N_STATES]);
+        let o1 = heli_rhs(&x, &inp, &stale, &mut d1);
+        let o2 = heli_rhs(&x, &inp, &fresh, &mut d2);
+        heli_rhs(&x, &inp, &uh60(), &mut d0);
+        assert_eq!(d1, d2);
+        assert_eq!(o1.tail_force, o2.tail_force);
+        assert_ne!(d1, d0, "the edit changes the model");
     }
 
     #[test]

@@ -74,8 +74,7 @@ pub struct TailRotorParams {
 impl TailRotorParams {
     /// Thrust direction n_T = (0, cos Γ, −sin Γ), body axes.
     pub fn thrust_dir(&self) -> V3 {
-        let (s, c) = self.cant.sin_cos();
-        V3::new(0.0, c, -s)
+        TailTrig::new(self).thrust_dir
     }
 
     /// Tip speed Ω_T R_T [m/s].
@@ -140,10 +139,39 @@ pub struct TailRotorOut {
     pub blockage: f64,
 }
 
+/// The tail rotor's constant trigonometry: the thrust direction n_T = (0, cos Γ, −sin Γ)
+/// and tan δ3, from the cant Γ and δ3 (computed once at model build, see
+/// [`super::model::HeliConsts`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct TailTrig {
+    cant: f64,
+    delta3: f64,
+    pub thrust_dir: V3,
+    pub tan_delta3: f64,
+}
+
+impl TailTrig {
+    pub fn new(p: &TailRotorParams) -> Self {
+        let (s, c) = p.cant.sin_cos();
+        TailTrig {
+            cant: p.cant,
+            delta3: p.delta3,
+            thrust_dir: V3::new(0.0, c, -s),
+            tan_delta3: p.delta3.tan(),
+        }
+    }
+
+    /// Whether these are the values for `p` (its angles unchanged since).
+    #[inline]
+    pub fn is_for(&self, p: &TailRotorParams) -> bool {
+        self.cant.to_bits() == p.cant.to_bits() && self.delta3.to_bits() == p.delta3.to_bits()
+    }
+}
+
 /// Disc kinematics: (n_T, hub velocity, μ², μ_z).
 #[inline]
-fn kinematics(v_b: &V3, omega_b: &V3, p: &TailRotorParams) -> (V3, V3, f64, f64) {
-    let n = p.thrust_dir();
+fn kinematics(v_b: &V3, omega_b: &V3, p: &TailRotorParams, trig: &TailTrig) -> (V3, V3, f64, f64) {
+    let n = trig.thrust_dir;
     let v = v_b + omega_b.cross(&p.position);
     let vt = p.tip_speed();
     let vn = v.dot(&n);
@@ -153,14 +181,20 @@ fn kinematics(v_b: &V3, omega_b: &V3, p: &TailRotorParams) -> (V3, V3, f64, f64)
 
 /// C_T = c0 + c1·λ (δ3 solved), and the centre pitch before the δ3 term.
 #[inline]
-fn ct_coeffs(mu2: f64, theta75: f64, rho: f64, p: &TailRotorParams) -> (f64, f64, f64, f64) {
+fn ct_coeffs(
+    mu2: f64,
+    theta75: f64,
+    rho: f64,
+    p: &TailRotorParams,
+    trig: &TailTrig,
+) -> (f64, f64, f64, f64) {
     let b = p.tip_loss;
     let b2 = b * b;
     let c1 = b2 / 2.0 + mu2 / 4.0;
     let c2 = b2 * b / 3.0 + b * mu2 / 2.0;
     let c3 = b2 * b2 / 4.0 + b2 * mu2 / 4.0;
     let g = 0.5 * p.lift_slope * p.solidity;
-    let kappa = p.delta3.tan() * p.k_beta;
+    let kappa = trig.tan_delta3 * p.k_beta;
     let theta_a = theta_centre_from_75(theta75, p.twist) + p.rigging_bias;
     let den = 1.0 + g * c2 * kappa * p.thrust_scale(rho);
     (
@@ -185,8 +219,33 @@ pub fn tail_rotor(
     speed_kt: f64,
     p: &TailRotorParams,
 ) -> TailRotorOut {
-    let (n, v, mu2, mu_z) = kinematics(v_b, omega_b, p);
-    let (c0, c1, theta_a, kappa) = ct_coeffs(mu2, theta75, rho, p);
+    tail_rotor_with(
+        v_b,
+        omega_b,
+        theta75,
+        nu,
+        rho,
+        speed_kt,
+        p,
+        &TailTrig::new(p),
+    )
+}
+
+/// As [`tail_rotor`], with the constant trigonometry `trig` of `p` given.
+#[allow(clippy::too_many_arguments)]
+#[inline]
+pub fn tail_rotor_with(
+    v_b: &V3,
+    omega_b: &V3,
+    theta75: f64,
+    nu: f64,
+    rho: f64,
+    speed_kt: f64,
+    p: &TailRotorParams,
+    trig: &TailTrig,
+) -> TailRotorOut {
+    let (n, v, mu2, mu_z) = kinematics(v_b, omega_b, p, trig);
+    let (c0, c1, theta_a, kappa) = ct_coeffs(mu2, theta75, rho, p, trig);
     let lam = mu_z - nu;
     let ct = c0 + c1 * lam;
     let kt = p.thrust_scale(rho);
@@ -254,8 +313,9 @@ pub fn tail_rotor_steady_inflow(
     rho: f64,
     p: &TailRotorParams,
 ) -> f64 {
-    let (_, _, mu2, mu_z) = kinematics(v_b, omega_b, p);
-    let (c0, c1, _, _) = ct_coeffs(mu2, theta75, rho, p);
+    let trig = TailTrig::new(p);
+    let (_, _, mu2, mu_z) = kinematics(v_b, omega_b, p, &trig);
+    let (c0, c1, _, _) = ct_coeffs(mu2, theta75, rho, p, &trig);
     // f(ν) = 2ν V_T(ν) − C_T(ν), C_T = c0 + c1(μ_z − ν).
     let f = |nu: f64| 2.0 * nu * (mu2 + (nu - mu_z) * (nu - mu_z)).sqrt() - c0 - c1 * (mu_z - nu);
     let f0 = f(0.0);
