@@ -550,7 +550,7 @@ fn gather(x: &[f64], ends: &CableEnds, first: usize, count: usize, n: usize, b: 
     } else {
         count + 1
     };
-    let nodes = &x[6 * (first - 2 + k0)..6 * (first - 2 + k1)];
+    let nodes = &x[6 * (first + k0 - 2)..6 * (first + k1 - 2)];
     for (k, s) in (k0..k1).zip(nodes.chunks_exact(6)) {
         for j in 0..3 {
             b.v[j][k] = s[j];
