@@ -9,7 +9,9 @@ predictions; IS2 = SM1 Newton integrations; coupled = the forward steps). With -
 last line is one JSON object with at least wall_s, real_time_factor, ratio_to_forward,
 threads (rayon's workers for IS1's batched predictions) and profile_s.
 Run: python benchmarks/bench_inverse.py [--json] [--maneuver teardrop|turn90]
-     [--n-elements N] [--threads T] [--set inverse.is1_jac_elements=6 ...]
+     [--n-elements N] [--threads T] [--repeat R] [--set inverse.is1_jac_elements=6 ...]
+(--repeat R: R inverse + forward pairs, each back to back; the median pair by ratio is
+reported and every pair's times are listed.)
 (--threads sets [inverse] is1_threads; RAYON_NUM_THREADS sets rayon's default pool.)
 """
 
@@ -27,6 +29,21 @@ from helitow import inverse, maneuvers
 from helitow.coupled import coupled_step, simulate_coupled
 
 
+def _pair(cfg, man, duration):
+    """(result, inverse wall [s], forward wall [s]): the inverse simulation, then the
+    forward replay of its applied controls on the coupled model, 0.2 s at a time."""
+    t0 = time.perf_counter()
+    res = inverse.inverse_simulate(cfg, man, duration=duration)
+    wall = time.perf_counter() - t0
+    x = res.arrays["x"][:, 0].copy()
+    dt_is = cfg.inverse.dt
+    dt_c = coupled_step(cfg.replace(flight={"speed": man.speed}), dt_is, man.speed)
+    t1 = time.perf_counter()
+    for k in range(res.t.size - 1):
+        x, _, _ = simulate_coupled(cfg, x, res.controls[:, k + 1], dt_is, t0=k * dt_is, dt=dt_c)
+    return res, wall, time.perf_counter() - t1
+
+
 def main(argv=None) -> dict:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--json", action="store_true")
@@ -34,6 +51,8 @@ def main(argv=None) -> dict:
     p.add_argument("--n-elements", type=int, default=None, help="cable.n_elements")
     p.add_argument("--threads", type=int, default=None, help="[inverse] is1_threads")
     p.add_argument("--duration", type=float, default=None, help="simulate only this long [s]")
+    p.add_argument("--repeat", type=int, default=1,
+                   help="inverse + forward pairs; the median pair by ratio is reported")
     p.add_argument("--set", action="append", default=[], metavar="SECTION.KEY=VALUE",
                    help="override a setting (value parsed as JSON, else a string)")
     args = p.parse_args(argv)
@@ -54,18 +73,12 @@ def main(argv=None) -> dict:
     if over:
         cfg = cfg.replace(**over)
     man = getattr(maneuvers, args.maneuver)()
-    t0 = time.perf_counter()
-    res = inverse.inverse_simulate(cfg, man, duration=args.duration)
-    wall = time.perf_counter() - t0
+    if args.repeat < 1:
+        raise SystemExit(f"--repeat: at least 1, got {args.repeat}")
+    pairs = [_pair(cfg, man, args.duration) for _ in range(args.repeat)]
+    # the median pair by ratio (each pair measured back to back: the host's speed drifts)
+    res, wall, fwd = sorted(pairs, key=lambda p: p[1] / p[2])[len(pairs) // 2]
     sim_t = float(res.t[-1])
-    # forward: replay the applied controls on the coupled model, 0.2 s at a time
-    x = res.arrays["x"][:, 0].copy()
-    dt_is = cfg.inverse.dt
-    dt_c = coupled_step(cfg.replace(flight={"speed": man.speed}), dt_is, man.speed)
-    t1 = time.perf_counter()
-    for k in range(res.t.size - 1):
-        x, _, _ = simulate_coupled(cfg, x, res.controls[:, k + 1], dt_is, t0=k * dt_is, dt=dt_c)
-    fwd = time.perf_counter() - t1
     prof = res.metadata["profile"]
     out = {
         "maneuver": man.name,
@@ -77,6 +90,7 @@ def main(argv=None) -> dict:
         "real_time_factor": sim_t / wall,
         "forward_wall_s": fwd,
         "ratio_to_forward": wall / fwd,
+        "pairs_wall_forward_s": [[w, f] for _, w, f in pairs],
         "profile_s": prof,
         "n_elements": cfg.cable.n_elements,
         "threads": int(_core.parallel_threads(cfg.inverse.is1_threads)),

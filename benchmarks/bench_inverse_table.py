@@ -7,7 +7,7 @@ cases in one run (so their ratios are comparable on a shared machine).
 each case is recorded with it. Prints a Markdown table and, with --json, one JSON object
 (the list of cases) as the last line.
 Run: python benchmarks/bench_inverse_table.py [--n 6 12 24 48] [--cores 1 2] [--json]
-     [--set SECTION.KEY=VALUE ...]
+     [--repeat R] [--set SECTION.KEY=VALUE ...]
 """
 
 from __future__ import annotations
@@ -69,11 +69,12 @@ def main(argv=None) -> list[dict]:
     p.add_argument("--cores", type=int, nargs="+", default=[2, 1])
     p.add_argument("--json", action="store_true")
     p.add_argument("--set", action="append", default=[], metavar="SECTION.KEY=VALUE")
+    p.add_argument("--repeat", type=int, default=1, help="bench_inverse.py --repeat")
     args = p.parse_args(argv)
     for n in args.n:
         if n < 2:
             raise SystemExit(f"--n: a cable needs at least 2 elements, got {n}")
-    extra = [a for s in args.set for a in ("--set", s)]
+    extra = [a for s in args.set for a in ("--set", s)] + ["--repeat", str(args.repeat)]
     cases = []
     for cores in args.cores:
         for n in args.n:
