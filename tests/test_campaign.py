@@ -79,10 +79,14 @@ def test_a_case_that_raises_is_recorded_and_the_rest_complete(client, tmp_path):
 
 
 def test_a_killed_campaign_resumes(client, tmp_path):
+    """SIGINT after the first case: exit 130, the cluster shut down, what is done kept,
+    the next run computes only the rest. (9 cases of 8 s: long enough that the campaign
+    cannot finish between the first case's file and the signal; 6 cases of 1 s once did.)"""
     psutil = pytest.importorskip("psutil")
     (tmp_path / "c.toml").write_text(
-        'maneuver = "turn90"\nduration = 1.0\n[grid]\nspeed = [9.0, 10.0, 11.0]\n'
-        'radius = [150.0, 200.0]\n')
+        'maneuver = "turn90"\nduration = 8.0\n[grid]\nspeed = [9.0, 10.0, 11.0]\n'
+        'radius = [150.0, 200.0, 250.0]\n')
+    n = 9
     out = tmp_path / "o"
     p = subprocess.Popen([sys.executable, "-m", "helitow.cli", "campaign",
                           str(tmp_path / "c.toml"), "--out", str(out), "--workers", "2"],
@@ -105,11 +109,11 @@ def test_a_killed_campaign_resumes(client, tmp_path):
     _, alive = psutil.wait_procs(children, timeout=30)
     assert not alive  # the local cluster was shut down
     done = len(list((out / "cases").glob("*.json")))
-    assert 1 <= done < 6
+    assert 1 <= done < n
     assert len(pd.read_csv(out / "cases.csv")) == done  # the tables of what is done
     df = run_campaign(tmp_path / "c.toml", out, client=client)
-    assert len(df) == 6 and df.attrs["skipped"] == done
-    assert df.attrs["computed"] == 6 - done
+    assert len(df) == n and df.attrs["skipped"] == done
+    assert df.attrs["computed"] == n - done
 
 
 def _die_at_radius_150(case):
