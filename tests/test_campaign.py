@@ -88,9 +88,12 @@ def test_a_killed_campaign_resumes(client, tmp_path):
         'radius = [150.0, 200.0, 250.0]\n')
     n = 9
     out = tmp_path / "o"
+    # SIGINT at its default in the child: a test run started in the background (CI under
+    # nohup ... &) has it ignored, the child would inherit that and Python keep it ignored
     p = subprocess.Popen([sys.executable, "-m", "helitow.cli", "campaign",
                           str(tmp_path / "c.toml"), "--out", str(out), "--workers", "2"],
-                         stderr=subprocess.PIPE, text=True)
+                         stderr=subprocess.PIPE, text=True,
+                         preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
     try:
         t0 = time.monotonic()
         while not list((out / "cases").glob("*.json")):
