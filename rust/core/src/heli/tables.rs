@@ -75,20 +75,7 @@ impl Axis {
         if v >= x[n - 1] {
             return Bracket { i: n - 2, t: 1.0 };
         }
-        let mut i = match self.uniform {
-            Some((x0, inv_dx)) => (((v - x0) * inv_dx) as usize).min(n - 2),
-            None => x.partition_point(|&xi| xi <= v) - 1,
-        };
-        // Guard the O(1) guess against rounding at the breakpoints.
-        if v < x[i] && i > 0 {
-            i -= 1;
-        } else if v >= x[i + 1] && i + 2 < n {
-            i += 1;
-        }
-        Bracket {
-            i,
-            t: (v - x[i]) * self.inv_w[i],
-        }
+        self.bracket_inside(v)
     }
 }
 
@@ -103,6 +90,7 @@ impl Axis {
             Some((x0, inv_dx)) => (((v - x0) * inv_dx) as usize).min(n - 2),
             None => (x.partition_point(|&xi| xi <= v) - 1).min(n - 2),
         };
+        // Guard the O(1) guess against rounding at the breakpoints.
         if v < x[i] && i > 0 {
             i -= 1;
         } else if v >= x[i + 1] && i + 2 < n {
