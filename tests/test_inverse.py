@@ -270,7 +270,7 @@ def test_ctrl_c_on_the_command_line_writes_partial_results(tmp_path):
         if proc.poll() is None:
             proc.kill()
         os.close(master)
-    assert rc == 130
+    assert rc == 130, seen.decode(errors="replace")[-3000:]
     s = json.loads((out / "summary.json").read_text())
     assert not s["complete"] and s["message"].startswith("interrupted at t = ")
     assert 0.0 < s["t_end_s"] < 120.0
@@ -339,3 +339,26 @@ def test_cli_exit_status_and_report_follow_the_verdict(short_path, tmp_path, cap
     assert "infeasible" in printed and "limit exceeded: bank" in printed
     s = json.loads((out / "summary.json").read_text())
     assert s["complete"] and s["verdict"] == "infeasible" and s["violations"][0]["limit"] == "bank"
+
+
+def test_ctrl_c_while_waiting_on_the_worker_leaves_it_usable():
+    """A SIGINT while the main thread waits for the worker (numerics.wait) comes as a
+    KeyboardInterrupt only once the worker's result is in: the future's lock is never left
+    held (the worker then blocked in set_result and the process hung at exit)."""
+    import os
+    import signal
+    import threading
+    import time
+
+    from helitow.numerics import submit, wait
+
+    fut = submit(time.sleep, 0.5)
+    timer = threading.Timer(0.1, os.kill, (os.getpid(), signal.SIGINT))
+    timer.start()
+    t0 = time.monotonic()
+    with pytest.raises(KeyboardInterrupt):
+        wait(fut)
+    timer.join()
+    assert fut.done() and time.monotonic() - t0 >= 0.45  # raised after the result came
+    assert signal.getsignal(signal.SIGINT) is signal.default_int_handler
+    assert wait(submit(sum, [1, 2, 3])) == 6  # and the worker still runs

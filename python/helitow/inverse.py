@@ -32,7 +32,7 @@ import dataclasses
 import math
 import time
 from collections.abc import Callable
-from concurrent.futures import Future, ThreadPoolExecutor
+from concurrent.futures import Future
 from dataclasses import dataclass
 
 import numpy as np
@@ -53,7 +53,7 @@ from .heli import heli_model, trim_helicopter
 from .is1 import Is1, Is1Rhgn, Is1State, Is1Step, is1_solver, is1_step_size
 from .is1_depth import Is1Depth, embed_winch, winch_elements
 from .maneuvers import Maneuver
-from .numerics import background
+from .numerics import submit, wait
 from .results import InverseResult
 from .states import StateLayout, coupled_layout, heli_layout, sm2_layout
 from .tow import trim_tow
@@ -66,11 +66,6 @@ __all__ = ["inverse_simulate", "InverseSimulator", "InverseResult", "InverseErro
 _HELI = heli_layout()  # the SM1 state alone (IS2's)
 _FD = 1e-4  # finite-difference step of IS2's sensitivities (rad, m/s, rad/s, m)
 _FD_TENSION = 10.0  # N, the same for the tension
-
-
-def _background() -> ThreadPoolExecutor:
-    """The worker thread that flies IS2's priors (:func:`helitow.numerics.background`)."""
-    return background()
 
 
 # ----------------------------------------------------------------------------- IS2
@@ -568,7 +563,7 @@ class InverseSimulator:
         # 0. IS2's first integration, in the worker while IS1 runs (with the preview)
         tick = time.perf_counter()
         if self._ahead is not None:
-            self.is2_state.prior = self._ahead.result()
+            self.is2_state.prior = wait(self._ahead)
         st2 = self._blended_is2_state()
         first = self._first_flight(st2)
         self.profile["is2_s"] += time.perf_counter() - tick
@@ -587,7 +582,7 @@ class InverseSimulator:
         # 3. IS2 with the IS1 tension, from its own state pulled toward the coupled model's
         tick = time.perf_counter()
         s2 = self.is2.step(st2, v_com, now.tension,
-                           None if first is None else first.result())
+                           None if first is None else wait(first))
         refs = self._attitude_references(st2.xh, s2.u, now.tension)
         self._ahead = self._fly_ahead(s2)
         self.profile["is2_s"] += time.perf_counter() - tick
@@ -624,7 +619,7 @@ class InverseSimulator:
             return None
         now, last = self._queue[0], self._queue[-1]
         v_guess = self._v_com(self.is1_state.u, now.plan[1][0], last.plan[2][1][2])
-        return _background().submit(self.is2.first_flight, st2, v_guess, now.tension)
+        return submit(self.is2.first_flight, st2, v_guess, now.tension)
 
     def _fly_ahead(self, s2: Is2Step) -> Future | None:
         """The next step's :class:`Is2Prior`, flown in the background while the coupled
@@ -637,7 +632,7 @@ class InverseSimulator:
         column = -1
         if s2.evals > 1:
             column, self._ahead_column = self._ahead_column, (self._ahead_column + 1) % 4
-        return _background().submit(self.is2.predict, s2.xh, s2.u, tension, column)
+        return submit(self.is2.predict, s2.xh, s2.u, tension, column)
 
     def _fail(self, detail: str, step: str, residual: float | None, hint: str) -> None:
         self.status, self.message = "failed", f"stopped at t = {self.t:.1f} s: {detail}"

@@ -48,7 +48,7 @@ import helitow._core as _core
 from .config import Config
 from .errors import ConfigError, HelitowError, InverseError
 from .maneuvers import Maneuver
-from .numerics import background
+from .numerics import submit, wait
 from .states import sm2_layout
 from .tow import sm2_model
 
@@ -417,7 +417,7 @@ class Is1Ahead:
 
     def __init__(self, models: Is1Models, st: Is1State, cfg, man, opt, p_old, u_prev):
         self.key = (st.t, st.xs.copy(), st.rj.copy())
-        self._future: Future = background().submit(
+        self._future: Future = submit(
             self._fly, models, st.t, self.key[1], self.key[2], cfg, man, opt,
             None if p_old is None else p_old.copy(), u_prev.copy())
 
@@ -431,7 +431,7 @@ class Is1Ahead:
         """(sonar xy, samples, outputs) of the prediction along ``pf`` from (t, xs, rj), or
         None if it was flown from another start."""
         t0, xs0, rj0 = self.key
-        pf0, pred = self._future.result()
+        pf0, pred = wait(self._future)
         if (t0 == t and np.array_equal(xs0, xs) and np.array_equal(rj0, rj)
                 and np.array_equal(pf0, pf)):
             return pred

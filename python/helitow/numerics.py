@@ -6,9 +6,12 @@ helicopter trim).
 
 from __future__ import annotations
 
-from collections.abc import Callable
-from concurrent.futures import ThreadPoolExecutor
-from typing import Any
+import signal
+import threading
+from collections.abc import Callable, Iterator
+from concurrent.futures import Future, ThreadPoolExecutor
+from contextlib import contextmanager
+from typing import Any, TypeVar
 
 import numpy as np
 
@@ -16,6 +19,7 @@ from .errors import TrimError
 
 __all__ = ["newton"]
 
+T = TypeVar("T")
 Residual = Callable[[np.ndarray], tuple[np.ndarray, Any]]
 
 
@@ -86,7 +90,53 @@ _POOL: list[ThreadPoolExecutor] = []
 def background() -> ThreadPoolExecutor:
     """The one worker thread of the inverse simulation's work flown ahead (IS1's next
     warm-start prediction, IS2's priors), created at first use. The Rust integrations
-    release the GIL, so it runs beside the main thread's coupled model and solves."""
+    release the GIL, so it runs beside the main thread's coupled model and solves.
+    Hand it work with :func:`submit` and take results with :func:`wait`."""
     if not _POOL:
         _POOL.append(ThreadPoolExecutor(max_workers=1, thread_name_prefix="helitow-ahead"))
     return _POOL[0]
+
+
+_PENDING: list[bool] = []  # a SIGINT that came while interrupts were deferred
+
+
+def _defer(signum: int, frame: object) -> None:
+    _PENDING.append(True)
+
+
+@contextmanager
+def interrupts_deferred() -> Iterator[None]:
+    """Ctrl-C held back while the body runs, then raised as :class:`KeyboardInterrupt`.
+
+    A KeyboardInterrupt raised inside ``Future.result`` or ``Executor.submit`` can land
+    between a lock's acquire and the ``try`` that releases it: the future's lock then stays
+    held by the main thread, the worker blocks for ever in ``set_result`` and the process
+    hangs at exit joining it (or a later ``with`` releases a lock it does not hold). Only
+    the main thread runs Python's signal handlers; elsewhere, or when SIGINT is not
+    Python's default handler (the user's own, or ignored), nothing changes."""
+    if (threading.current_thread() is not threading.main_thread()
+            or signal.getsignal(signal.SIGINT) is not signal.default_int_handler):
+        yield
+        return
+    signal.signal(signal.SIGINT, _defer)
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGINT, signal.default_int_handler)
+    if _PENDING:
+        _PENDING.clear()
+        raise KeyboardInterrupt
+
+
+def submit(fn: Callable[..., T], /, *args: Any) -> Future[T]:
+    """``fn(*args)`` in the :func:`background` worker, Ctrl-C held back while it is
+    queued (:func:`interrupts_deferred`)."""
+    with interrupts_deferred():
+        return background().submit(fn, *args)
+
+
+def wait(future: Future[T]) -> T:
+    """The worker's result (its exception re-raised), Ctrl-C held back until it has come
+    (:func:`interrupts_deferred`): the main thread never leaves the future's lock held."""
+    with interrupts_deferred():
+        return future.result()
