@@ -491,6 +491,8 @@ class InverseSimulator:
         self.turbulence, self.seed = turbulence, seed
         self._gusts = self._gust_series(turbulence, seed)
         self._init_states(xc)
+        # the desired sonar position at each step's time t_k = k δt (sampled once)
+        self._sonar_des = man.sample(np.arange(self.n_steps + 1) * opt.dt)[0]
         self.failure: dict | None = None
         self.status = "running" if self.n_steps > 0 else "finished"
         self.message = "" if self.n_steps > 0 else "completed"
@@ -568,7 +570,7 @@ class InverseSimulator:
         first = self._first_flight(st2)
         self.profile["is2_s"] += time.perf_counter() - tick
         # 1. IS1, up to t_k + ΔT2 (with the sonar guidance on the coupled sonar at t_k)
-        e_son = self.maneuver.sample(self.t)[0][:2] - self.x[lay.sonar_position][:2]
+        e_son = self._sonar_des[:2, self.k] - self.x[lay.sonar_position][:2]
         tick = time.perf_counter()
         while len(self._queue) <= self.lead:
             s1 = self.is1.step(self.is1_state, e_son)
@@ -739,7 +741,7 @@ class InverseSimulator:
     def _record(self, u_applied, gust, is1_iter: int, is2_evals: int) -> None:
         lay, x = self.layout, self.x
         row = {"t": self.t, "sonar": x[lay.sonar_position].copy(),
-               "sonar_des": self.maneuver.sample(self.t)[0], "hook": self.hook(x),
+               "sonar_des": self._sonar_des[:, self.k].copy(), "hook": self.hook(x),
                "hook_des": self._hook_des.copy(), "controls": np.array(u_applied, copy=True),
                "controls_is2": self.is2_state.uh.copy(), "euler": x[lay.heli_attitude].copy(),
                "euler_ref": self._euler_ref.copy(), "tension": self._tension.copy(),

@@ -857,8 +857,9 @@ class Maneuver:
         out = np.empty((6, tt.size))  # x, y, z, vx, vy, vz
         psi = np.empty_like(tt)
         idx = self._segment_index(tt)
-        for i in np.unique(idx):
-            m = idx == i
+        lo, hi = int(idx.min()), int(idx.max())
+        for i in ((lo,) if lo == hi else np.unique(idx)):  # (one segment: no masks)
+            m = slice(None) if lo == hi else idx == i
             j = max(int(i), 0) if i < len(self.segments) else int(i)
             tau = tt[m] - (self._t0[j] if i >= 0 else 0.0)
             (px, py), (qx, qy), h, s = self._eval(int(i), self._x0[j], self._y0[j],
@@ -893,8 +894,9 @@ class Maneuver:
         tt, shape = self._times(t)
         out = np.empty_like(tt)
         idx = self._segment_index(tt)
-        for i in np.unique(idx):
-            m = idx == i
+        lo, hi = int(idx.min()), int(idx.max())
+        for i in ((lo,) if lo == hi else np.unique(idx)):  # (one segment: no masks)
+            m = slice(None) if lo == hi else idx == i
             j = max(int(i), 0) if i < len(self.segments) else int(i)
             tau = tt[m] - (self._t0[j] if i >= 0 else 0.0)
             s = self._arc_of_time(int(i), tau)[0]

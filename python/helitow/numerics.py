@@ -6,6 +6,7 @@ helicopter trim).
 
 from __future__ import annotations
 
+import _signal  # the C module: signal.signal/getsignal add an enum round trip (~20 us)
 import signal
 import threading
 from collections.abc import Callable, Iterator
@@ -97,6 +98,7 @@ def background() -> ThreadPoolExecutor:
     return _POOL[0]
 
 
+_SIGINT = int(signal.SIGINT)
 _PENDING: list[bool] = []  # a SIGINT that came while interrupts were deferred
 
 
@@ -115,14 +117,14 @@ def interrupts_deferred() -> Iterator[None]:
     the main thread runs Python's signal handlers; elsewhere, or when SIGINT is not
     Python's default handler (the user's own, or ignored), nothing changes."""
     if (threading.current_thread() is not threading.main_thread()
-            or signal.getsignal(signal.SIGINT) is not signal.default_int_handler):
+            or _signal.getsignal(_SIGINT) is not signal.default_int_handler):
         yield
         return
-    signal.signal(signal.SIGINT, _defer)
+    _signal.signal(_SIGINT, _defer)
     try:
         yield
     finally:
-        signal.signal(signal.SIGINT, signal.default_int_handler)
+        _signal.signal(_SIGINT, signal.default_int_handler)
     if _PENDING:
         _PENDING.clear()
         raise KeyboardInterrupt
