@@ -6,7 +6,7 @@ helicopter trim).
 
 from __future__ import annotations
 
-import _signal  # the C module: signal.signal/getsignal add an enum round trip (~20 us)
+import _signal  # type: ignore[import-not-found]  # the C module: no enum round trip (~20 us)
 import signal
 import threading
 from collections.abc import Callable, Iterator
