@@ -563,11 +563,10 @@ class InverseSimulator:
     def _advance(self) -> None:
         opt, lay = self.opt, self.layout
         # 0. IS2's first integration, in the worker while IS1 runs (with the preview)
+        # (queued after the prior, which the worker may still be flying: no wait for it)
         tick = time.perf_counter()
-        if self._ahead is not None:
-            self.is2_state.prior = wait(self._ahead)
         st2 = self._blended_is2_state()
-        first = self._first_flight(st2)
+        first = self._first_flight(st2, self._ahead)
         self.profile["is2_s"] += time.perf_counter() - tick
         # 1. IS1, up to t_k + ΔT2 (with the sonar guidance on the coupled sonar at t_k)
         e_son = self._sonar_des[:2, self.k] - self.x[lay.sonar_position][:2]
@@ -583,6 +582,8 @@ class InverseSimulator:
         v_com = self._v_com(ahead.u, now.plan[1][0], ahead.plan[2][0][2])
         # 3. IS2 with the IS1 tension, from its own state pulled toward the coupled model's
         tick = time.perf_counter()
+        if self._ahead is not None:
+            st2.prior = wait(self._ahead)  # (the worker flew it before the first flight)
         s2 = self.is2.step(st2, v_com, now.tension,
                            None if first is None else wait(first))
         refs = self._attitude_references(st2.xh, s2.u, now.tension)
@@ -612,16 +613,18 @@ class InverseSimulator:
         vz = float(vz_plan) if self.depth_control == "altitude" else 0.0
         return np.array([*u_ahead, vz]) + self.gains.guidance * (rj_des - self.hook(self.x))
 
-    def _first_flight(self, st2: Is2State) -> Future | None:
+    def _first_flight(self, st2: Is2State, prior: Future | None) -> Future | None:
         """IS2's first integration (:meth:`Is2.first_flight`) submitted to the worker
-        before IS1 runs, when the step's tension is known (queued by the preview) and there
-        is a prior: v_com guessed with IS1's warm start (J's planned velocity at t_k + ΔT2,
-        which IS1 mostly keeps) in place of its answer."""
-        if st2.prior is None or not self._queue or self.lead < 1:
+        before IS1 runs, when the step's tension is known (queued by the preview) and a
+        prior is being flown: v_com guessed with IS1's warm start (J's planned velocity at
+        t_k + ΔT2, which IS1 mostly keeps) in place of its answer. The worker takes the
+        prior when it comes to it: it flies its tasks in turn, the prior first, so the
+        main thread need not wait for the prior before IS1."""
+        if prior is None or not self._queue or self.lead < 1:
             return None
         now, last = self._queue[0], self._queue[-1]
         v_guess = self._v_com(self.is1_state.u, now.plan[1][0], last.plan[2][1][2])
-        return submit(self.is2.first_flight, st2, v_guess, now.tension)
+        return submit(_first_after, self.is2, st2, prior, v_guess, now.tension)
 
     def _fly_ahead(self, s2: Is2Step) -> Future | None:
         """The next step's :class:`Is2Prior`, flown in the background while the coupled
@@ -805,6 +808,12 @@ class InverseSimulator:
         done = self.status == "finished"
         return InverseResult(np.asarray(rec["t"], float), arrays, labels, success=done,
                              message=self.message or "running", metadata=meta)
+
+
+def _first_after(is2: Is2, st2: Is2State, prior: Future, v_guess, tension) -> Is2First:
+    """:meth:`Is2.first_flight` from ``st2`` with the prior of ``prior``: run in the worker
+    after the task that flies that prior (one thread, its tasks in turn), so it is done."""
+    return is2.first_flight(dataclasses.replace(st2, prior=prior.result()), v_guess, tension)
 
 
 def _wing_of(step: Is1Step) -> float:
