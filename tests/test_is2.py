@@ -69,6 +69,24 @@ def test_on_an_exactly_linear_residual_the_prior_step_converges_at_the_first_int
     assert no_prior.evals == 2
 
 
+def test_a_solve_converged_by_its_last_allowed_iteration_is_accepted():
+    """On an exactly linear residual with the exact Jacobian, one Newton update from the
+    last controls lands on the root: with max_iter_is2 = 1 that update's residual is
+    tested and accepted (it used to be refused unseen: 'did not converge' with a residual
+    below the tolerance)."""
+    cfg = helitow.load_config().replace(inverse={"max_iter_is2": 1})
+    tow, tr = helitow.trim(cfg, 10.0)
+    is2 = _LinearIs2(cfg, tr.period, np.random.default_rng(2))
+    tension = np.asarray(tow.tension, float)
+    v_com = np.array([10.3, -0.2, 0.1])
+    root = tr.controls + np.array([-0.01, 0.02, 0.01, -0.015])
+    is2.d = np.r_[v_com, 0.0] - (is2.a @ root + is2.b @ tr.state[:12] + is2.c @ tension)
+    st = Is2State(t=0.0, xh=tr.state.copy(), uh=tr.controls.copy(), jac=is2.a.copy())
+    s2 = is2.step(st, v_com, tension)
+    assert s2.evals == 2
+    np.testing.assert_allclose(s2.u, root, atol=1e-9)
+
+
 def test_a_predicted_converged_residual_is_not_accepted_without_integration():
     """A prior that predicts zero residual at its controls (a wrong one: SM1 is asked for a
     new velocity): the solve starts there, integrates, and goes on until the integrated

@@ -331,9 +331,16 @@ class Is2:
         opt = self.opt
         u, r, x_dt, jac, evals = self._start(st, v_com, tension, first)
         fresh = evals > 1
-        for _ in range(opt.max_iter_is2):
+        for it in range(opt.max_iter_is2 + 1):  # (the last pass only tests the last update)
             if self._converged(r):
                 break
+            if it == opt.max_iter_is2:
+                raise InverseError(f"IS2 did not converge at t = {st.t:.1f} s (residual "
+                                   f"{np.abs(r).max():.2e} after {opt.max_iter_is2} "
+                                   "iterations)", step="IS2", residual=float(np.abs(r).max()),
+                                   hint="the commanded suspension-point velocity may need "
+                                   "more than the controls give (check the margins), or a "
+                                   "larger inverse.max_iter_is2 / settle_is2")
             du = self._newton_step(jac, r)
             rn, xn = self._residual(st, u + du, v_com, tension)
             evals += 1
@@ -349,13 +356,6 @@ class Is2:
                     continue
             jac = jac + np.outer(rn - r - jac @ du, du) / (du @ du)
             u, r, x_dt = u + du, rn, xn
-        else:
-            raise InverseError(f"IS2 did not converge at t = {st.t:.1f} s (residual "
-                               f"{np.abs(r).max():.2e} after {opt.max_iter_is2} iterations)",
-                               step="IS2", residual=float(np.abs(r).max()),
-                               hint="the commanded suspension-point velocity may need more "
-                               "than the controls give (check the margins), or a larger "
-                               "inverse.max_iter_is2 / settle_is2")
         if x_dt is None:
             x_dt, _, fail = self.fly(st.xh, u, tension, self.n_step)
             if fail is not None:
