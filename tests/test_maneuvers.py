@@ -959,3 +959,12 @@ def test_teardrop_clothoid_flag_rejects_bad_lengths(bad, tmp_path, capsys):
     assert main(["teardrop", "--clothoid", bad, "--out", str(tmp_path / "o")]) == 2
     assert "--clothoid" in capsys.readouterr().err
     assert not (tmp_path / "o").exists()
+
+
+def test_no_times_give_empty_samples():
+    """An empty array of times gives empty arrays of the same layout (no reduction over
+    nothing)."""
+    m = teardrop().with_depth(30.0)
+    pos, vel, psi = m.sample(np.array([]))
+    assert pos.shape == vel.shape == (3, 0) and psi.shape == (0,)
+    assert m.speed_at(np.array([])).shape == m.curvature_at(np.array([])).shape == (0,)

@@ -820,6 +820,18 @@ class Maneuver:
         idx[tt >= self._t0[-1]] = len(self.segments)
         return idx
 
+    def _by_segment(self, tt: np.ndarray) -> list[tuple[int, Any, np.ndarray]]:
+        """(segment i, selection, time into the segment) for each segment the times ``tt``
+        fall in (-1 before the start, n after the end; :meth:`_segment_index`): a slice
+        when they all fall in one (no masks), none for no times."""
+        idx = self._segment_index(tt)
+        if idx.size == 0:
+            return []
+        lo, hi = int(idx.min()), int(idx.max())
+        groups = ([(lo, slice(None))] if lo == hi
+                  else [(int(i), idx == i) for i in np.unique(idx)])
+        return [(i, m, tt[m] - (self._t0[i] if i >= 0 else 0.0)) for i, m in groups]
+
     def _times(self, t: npt.ArrayLike) -> tuple[np.ndarray, tuple[int, ...]]:
         t_arr = np.asarray(t, dtype=float)
         if not np.all(np.isfinite(t_arr)):
@@ -831,11 +843,8 @@ class Maneuver:
         start speed before 0, the end speed after :attr:`duration`."""
         tt, shape = self._times(t)
         out = np.empty_like(tt)
-        idx = self._segment_index(tt)
-        for i in np.unique(idx):
-            m = idx == i
-            tau = tt[m] - (self._t0[i] if i >= 0 else 0.0)
-            out[m] = self._arc_of_time(int(i), tau)[1]
+        for i, m, tau in self._by_segment(tt):
+            out[m] = self._arc_of_time(i, tau)[1]
         return float(out[0]) if not shape else out.reshape(shape)
 
     def sample(self, t: npt.ArrayLike) -> tuple[np.ndarray, np.ndarray, Any]:
@@ -856,16 +865,12 @@ class Maneuver:
         tt, shape = self._times(t)
         out = np.empty((6, tt.size))  # x, y, z, vx, vy, vz
         psi = np.empty_like(tt)
-        idx = self._segment_index(tt)
-        lo, hi = int(idx.min()), int(idx.max())
-        for i in ((lo,) if lo == hi else np.unique(idx)):  # (one segment: no masks)
-            m = slice(None) if lo == hi else idx == i
-            j = max(int(i), 0) if i < len(self.segments) else int(i)
-            tau = tt[m] - (self._t0[j] if i >= 0 else 0.0)
-            (px, py), (qx, qy), h, s = self._eval(int(i), self._x0[j], self._y0[j],
+        for i, m, tau in self._by_segment(tt):
+            j = max(i, 0)  # (the start's values before it)
+            (px, py), (qx, qy), h, s = self._eval(i, self._x0[j], self._y0[j],
                                                   self._psi0[j], tau)
-            v = self._arc_of_time(int(i), tau)[1]
-            z, vz = self._depth(int(i), s, v)
+            v = self._arc_of_time(i, tau)[1]
+            z, vz = self._depth(i, s, v)
             out[0, m], out[1, m], out[2, m] = px, py, z
             out[3, m], out[4, m], out[5, m], psi[m] = qx, qy, vz, h
         pos = out[:3].reshape((3, *shape))
@@ -893,14 +898,9 @@ class Maneuver:
         """Signed curvature of the path [1/m] at time(s) ``t`` [s] (positive right)."""
         tt, shape = self._times(t)
         out = np.empty_like(tt)
-        idx = self._segment_index(tt)
-        lo, hi = int(idx.min()), int(idx.max())
-        for i in ((lo,) if lo == hi else np.unique(idx)):  # (one segment: no masks)
-            m = slice(None) if lo == hi else idx == i
-            j = max(int(i), 0) if i < len(self.segments) else int(i)
-            tau = tt[m] - (self._t0[j] if i >= 0 else 0.0)
-            s = self._arc_of_time(int(i), tau)[0]
-            out[m] = self._segment(int(i)).curvature(s)
+        for i, m, tau in self._by_segment(tt):
+            s = self._arc_of_time(i, tau)[0]
+            out[m] = self._segment(i).curvature(s)
         return float(out[0]) if not shape else out.reshape(shape)
 
     # -- serialisation
