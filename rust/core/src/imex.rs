@@ -196,6 +196,7 @@ impl Ars232 {
     }
 
     /// Element matrices at x_n and the block-Thomas factorisation of A (see `solve`).
+    #[inline(always)]
     fn factor(&mut self, sys: &Sm2System, x: &[f64], ends: &EndMotion, hg: f64) {
         let p = &sys.params.cable;
         let n = p.n_elements;
@@ -257,6 +258,7 @@ impl Ars232 {
     /// sonar rows already final) with the stage's end motion `es`, the splitting's state
     /// x_n being `x` with end motion `en`; with `keep`, f_I(Y) is written into `fi2`.
     #[allow(clippy::too_many_arguments)]
+    #[inline(always)]
     fn solve(
         &mut self,
         sys: &Sm2System,
@@ -321,8 +323,27 @@ impl Ars232 {
         }
     }
 
-    /// One ARS(2,3,2) step of size `h` from time `t`, in place. No allocation.
+    /// One ARS(2,3,2) step of size `h` from time `t`, in place. No allocation. On AVX2 when
+    /// the CPU has it: the same IEEE operations in the same order (no FMA contraction), so
+    /// the results are bit for bit those of the baseline build.
     pub fn step(&mut self, sys: &mut Sm2System, t: f64, x: &mut [f64], h: f64) {
+        #[cfg(target_arch = "x86_64")]
+        if std::arch::is_x86_feature_detected!("avx2") {
+            // SAFETY: the CPU supports AVX2 (checked just above).
+            return unsafe { self.step_avx2(sys, t, x, h) };
+        }
+        self.step_impl(sys, t, x, h)
+    }
+
+    /// [`Ars232::step_impl`] compiled for AVX2.
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    fn step_avx2(&mut self, sys: &mut Sm2System, t: f64, x: &mut [f64], h: f64) {
+        self.step_impl(sys, t, x, h)
+    }
+
+    #[inline(always)]
+    fn step_impl(&mut self, sys: &mut Sm2System, t: f64, x: &mut [f64], h: f64) {
         let hg = h * GAMMA;
         let s1 = Stage::at(sys, t, x);
         let en = s1.ends();
@@ -393,6 +414,53 @@ pub fn imex_batch(
 mod tests {
     use super::*;
     use crate::cable::element_drag;
+    use crate::cable::straight_line_state;
+    use crate::{fixture, Fluid, PointPath, Sm2Out, Sm2Params};
+
+    /// The AVX2 build of the step does the same IEEE operations in the same order as the
+    /// baseline one: 200 steps of a swinging 19-element cable (two full blocks of the cable
+    /// kernel and a partial one) in a current and a wind, bit for bit.
+    #[test]
+    fn the_step_is_the_same_bits_on_every_instruction_set() {
+        let n = 19;
+        let mut sys = Sm2System {
+            params: Sm2Params {
+                env: fixture::env(),
+                cable: fixture::cable(n, 0.8, DragModel::AblowSchechter),
+                sonar: fixture::sonar(),
+            },
+            path: PointPath::Linear {
+                r0: V3::new(0.0, 0.0, -50.0),
+                v: V3::new(7.0, 0.5, 0.0),
+                t0: 0.0,
+            },
+            fluid: Fluid {
+                current: V3::new(0.0, 0.3, 0.0),
+                wind: V3::new(-3.0, 1.0, 0.0),
+            },
+            theta_w: 0.0,
+            last: Sm2Out::default(),
+        };
+        let p = &sys.params;
+        let nc = p.cable.n_states();
+        let (r0, v) = sys.path.eval(0.0);
+        let rn = r0 + V3::new(-0.5f64.sin(), 0.0, 0.5f64.cos()) * (p.cable.length * 1.002);
+        let mut x = vec![0.0; p.n_states()];
+        straight_line_state(&p.cable, &r0, &rn, &v, &mut x[..nc]);
+        x[nc..nc + 3].copy_from_slice(v.as_slice());
+        x[nc + 9..nc + 12].copy_from_slice((rn - p.sonar.joint).as_slice());
+        let (mut a, mut b) = (x.clone(), x);
+        let mut st = Ars232::new(n, a.len());
+        let mut base = Ars232::new(n, b.len());
+        for k in 0..200 {
+            let t = k as f64 * 0.025;
+            st.step(&mut sys, t, &mut a, 0.025);
+            base.step_impl(&mut sys, t, &mut b, 0.025);
+            let bits = |x: &[f64]| x.iter().map(|v| v.to_bits()).collect::<Vec<_>>();
+            assert_eq!(bits(&a), bits(&b), "step {k}");
+        }
+        assert!(a.iter().all(|v| v.is_finite()));
+    }
 
     /// Law: the analytic drag Jacobian is the derivative of [`element_drag`]: against
     /// central differences (step 1e-6 m/s) within 1e-6 of the largest entry, for both
