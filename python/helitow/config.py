@@ -298,7 +298,9 @@ class Inverse:
     is1_preview: IS1 runs settle_is2 ahead of IS2; is2_blend: fraction of the coupled
     rigid-body state blended into IS2's SM1 state per step; is2_ahead: IS2's next first
     residual flown ahead in a background thread; is1_ahead: the next rhgn step's warm-start
-    prediction flown ahead in that thread (the same answers to the bit);
+    prediction flown ahead in that thread (the same answers to the bit); is1_thread: IS1
+    in a thread of its own, up to is1_queue steps ahead of the step that takes them (not
+    with the sonar guidance; the same answers to the bit);
     is2_steps_per_passage: RK4 steps of IS2's SM1 per blade passage 2π/(4Ω);
     feedback_substeps: the feedback is recomputed this many times per step. is1_method:
     "seed" (the seed's kinematic update, §3.2) or "rhgn" (receding-horizon Gauss-Newton,
@@ -332,6 +334,8 @@ class Inverse:
     is2_blend: float = _f("[0,1]")
     is2_ahead: bool = _f("bool")
     is1_ahead: bool = _f("bool")
+    is1_thread: bool = _f("bool")
+    is1_queue: int = _f("int>=1<=1000")
     guidance: bool = _f("bool")
     guidance_gain: float = _f(">=0", "1/s")
     sonar_guidance_gain: float = _f(">=0", "1/s")

@@ -30,7 +30,10 @@ from __future__ import annotations
 
 import dataclasses
 import math
+import queue
+import threading
 import time
+import weakref
 from collections.abc import Callable
 from concurrent.futures import Future
 from dataclasses import dataclass
@@ -53,7 +56,7 @@ from .heli import heli_model, trim_helicopter
 from .is1 import Is1, Is1Rhgn, Is1State, Is1Step, is1_solver, is1_step_size
 from .is1_depth import Is1Depth, embed_winch, winch_elements
 from .maneuvers import Maneuver
-from .numerics import submit, wait
+from .numerics import interrupts_deferred, submit, wait
 from .results import InverseResult
 from .states import StateLayout, coupled_layout, heli_layout, sm2_layout
 from .tow import trim_tow
@@ -498,6 +501,15 @@ class InverseSimulator:
         self.message = "" if self.n_steps > 0 else "completed"
         self.profile = {"setup_s": time.perf_counter() - self._t_wall, "is1_s": 0.0,
                         "is2_s": 0.0, "coupled_s": 0.0}
+        # IS1 in its own thread when nothing of the coupled model enters it (no sonar
+        # guidance): the same steps from the same states, so the same answers to the bit
+        self._is1_feed: _Is1Feed | None = None
+        if (opt.is1_thread and self.n_steps > 0
+                and not (opt.guidance and opt.sonar_guidance_gain > 0.0)):
+            self.profile["is1_wait_s"] = 0.0
+            self._is1_feed = _Is1Feed(self.is1, self.is1_state, self.n_steps + self.lead,
+                                      opt.dt, opt.is1_queue, self.profile)
+            weakref.finalize(self, self._is1_feed.stop)
         self._rec: dict[str, list] = {k: [] for k in _RECORDED}
         self._record(self.is2_state.uh.copy(), np.zeros(3), 0, 0)
 
@@ -559,6 +571,8 @@ class InverseSimulator:
             return
         if self.k >= self.n_steps:
             self.status, self.message = "finished", "completed"
+        if self.status != "running" and self._is1_feed is not None:
+            self._is1_feed.stop()
 
     def _advance(self) -> None:
         opt, lay = self.opt, self.layout
@@ -568,14 +582,21 @@ class InverseSimulator:
         st2 = self._blended_is2_state()
         first = self._first_flight(st2, self._ahead)
         self.profile["is2_s"] += time.perf_counter() - tick
-        # 1. IS1, up to t_k + ΔT2 (with the sonar guidance on the coupled sonar at t_k)
-        e_son = self._sonar_des[:2, self.k] - self.x[lay.sonar_position][:2]
+        # 1. IS1, up to t_k + ΔT2 (with the sonar guidance on the coupled sonar at t_k;
+        #    without it, from IS1's own thread, which runs ahead)
         tick = time.perf_counter()
-        while len(self._queue) <= self.lead:
-            s1 = self.is1.step(self.is1_state, e_son)
-            self._queue.append(s1)
-            self.is1_state = s1.next_state(opt.dt)
-        self.profile["is1_s"] += time.perf_counter() - tick
+        if self._is1_feed is not None:
+            while len(self._queue) <= self.lead:
+                s1, self.is1_state = self._is1_feed.take()
+                self._queue.append(s1)
+            self.profile["is1_wait_s"] += time.perf_counter() - tick
+        else:
+            e_son = self._sonar_des[:2, self.k] - self.x[lay.sonar_position][:2]
+            while len(self._queue) <= self.lead:
+                s1 = self.is1.step(self.is1_state, e_son)
+                self._queue.append(s1)
+                self.is1_state = s1.next_state(opt.dt)
+            self.profile["is1_s"] += time.perf_counter() - tick
         now, ahead = self._queue[0], self._queue[self.lead]
         # 2. guidance: the velocity J must have at t_k + ΔT2, corrected by the position error
         #    of the coupled model's J at t_k
@@ -758,6 +779,8 @@ class InverseSimulator:
     def interrupt(self) -> None:
         """Mark the run interrupted (Ctrl-C); :meth:`result` then gives what was done."""
         self.status, self.message = "interrupted", f"interrupted at t = {self.t:.1f} s (Ctrl-C)"
+        if self._is1_feed is not None:
+            self._is1_feed.stop()
 
     def run(self, callback: Callable[[float, float], None] | None = None) -> InverseResult:
         """Step until the run finishes or fails; ``callback(t, t_end)`` after each step.
@@ -808,6 +831,70 @@ class InverseSimulator:
         done = self.status == "finished"
         return InverseResult(np.asarray(rec["t"], float), arrays, labels, success=done,
                              message=self.message or "running", metadata=meta)
+
+
+class _Is1Feed:
+    """IS1's steps made in a thread of their own, up to ``ahead`` steps before the inverse
+    step that takes them: IS1 is a chain of its own (each step from the last one's state
+    alone, without the sonar guidance), so it can run ahead while the main thread and
+    the worker fly IS2 and the coupled model, the operating system giving each thread the
+    cores in turn. ``n`` steps in all; a step's failure is raised when its step is taken,
+    as it would have been in the loop. The thread ends after the last step, when
+    :meth:`stop` is called (the run ended, or the simulator was collected), or when the
+    main thread has ended (interpreter exit)."""
+
+    def __init__(self, is1, state: Is1State, n: int, dt: float, ahead: int, profile: dict):
+        self._queue: queue.Queue = queue.Queue(maxsize=max(ahead, 1))
+        self._stop = threading.Event()
+        self._thread = threading.Thread(
+            target=_is1_producer, args=(is1, state, n, dt, self._queue, self._stop, profile),
+            name="helitow-is1", daemon=False)
+        self._thread.start()
+
+    def take(self) -> tuple[Is1Step, Is1State]:
+        """The next (step, state after it), waiting for it (Ctrl-C held back meanwhile, as
+        for the worker: at most one IS1 step); the step's failure raised."""
+        with interrupts_deferred():
+            item = self._queue.get()
+        if isinstance(item, BaseException):
+            raise item
+        return item
+
+    def stop(self) -> None:
+        self._stop.set()
+
+
+def _is1_producer(is1, st: Is1State, n: int, dt: float, out: queue.Queue,
+                  stop: threading.Event, profile: dict) -> None:
+    """:class:`_Is1Feed`'s thread: n IS1 steps from ``st`` into ``out``, their time in
+    ``profile["is1_s"]``; the first failure put in place of its step, then the end."""
+    main = threading.main_thread()
+
+    def running() -> bool:
+        return not stop.is_set() and main.is_alive()
+
+    def put(item) -> bool:
+        while running():
+            try:
+                out.put(item, timeout=0.1)
+                return True
+            except queue.Full:
+                continue
+        return False
+
+    for _ in range(n):
+        if not running():
+            return
+        tick = time.perf_counter()
+        try:
+            s1 = is1.step(st, None)
+            st = s1.next_state(dt)
+        except BaseException as e:  # (raised in the main thread when its step is taken)
+            put(e)
+            return
+        profile["is1_s"] += time.perf_counter() - tick
+        if not put((s1, st)):
+            return
 
 
 def _first_after(is2: Is2, st2: Is2State, prior: Future, v_guess, tension) -> Is2First:
