@@ -7,7 +7,8 @@ Prints the wall time, the real-time factor (simulated maneuver seconds per wall 
 the ratio to the forward simulation, and where the time goes (setup = trims; IS1 = SM2
 predictions; IS2 = SM1 Newton integrations; coupled = the forward steps). With --json the
 last line is one JSON object with at least wall_s, real_time_factor, ratio_to_forward,
-threads (rayon's workers for IS1's batched predictions) and profile_s.
+threads (rayon's workers for IS1's batched predictions) and profile_s, and the CPU times
+cpu_s, forward_cpu_s and their cpu_ratio_to_forward (all threads: the total work).
 Run: python benchmarks/bench_inverse.py [--json] [--maneuver teardrop|turn90]
      [--n-elements N] [--threads T] [--repeat R] [--set inverse.is1_jac_elements=6 ...]
 (--repeat R: R inverse + forward pairs, each back to back; the median pair by ratio is
@@ -30,18 +31,19 @@ from helitow.coupled import coupled_step, simulate_coupled
 
 
 def _pair(cfg, man, duration):
-    """(result, inverse wall [s], forward wall [s]): the inverse simulation, then the
-    forward replay of its applied controls on the coupled model, 0.2 s at a time."""
-    t0 = time.perf_counter()
+    """(result, inverse wall [s], forward wall [s], inverse CPU [s], forward CPU [s]): the
+    inverse simulation, then the forward replay of its applied controls on the coupled
+    model, 0.2 s at a time (CPU: the process's, every thread's)."""
+    t0, c0 = time.perf_counter(), time.process_time()
     res = inverse.inverse_simulate(cfg, man, duration=duration)
-    wall = time.perf_counter() - t0
+    wall, cpu = time.perf_counter() - t0, time.process_time() - c0
     x = res.arrays["x"][:, 0].copy()
     dt_is = cfg.inverse.dt
     dt_c = coupled_step(cfg.replace(flight={"speed": man.speed}), dt_is, man.speed)
-    t1 = time.perf_counter()
+    t1, c1 = time.perf_counter(), time.process_time()
     for k in range(res.t.size - 1):
         x, _, _ = simulate_coupled(cfg, x, res.controls[:, k + 1], dt_is, t0=k * dt_is, dt=dt_c)
-    return res, wall, time.perf_counter() - t1
+    return res, wall, time.perf_counter() - t1, cpu, time.process_time() - c1
 
 
 def main(argv=None) -> dict:
@@ -77,7 +79,7 @@ def main(argv=None) -> dict:
         raise SystemExit(f"--repeat: at least 1, got {args.repeat}")
     pairs = [_pair(cfg, man, args.duration) for _ in range(args.repeat)]
     # the median pair by ratio (each pair measured back to back: the host's speed drifts)
-    res, wall, fwd = sorted(pairs, key=lambda p: p[1] / p[2])[len(pairs) // 2]
+    res, wall, fwd, cpu, fwd_cpu = sorted(pairs, key=lambda p: p[1] / p[2])[len(pairs) // 2]
     sim_t = float(res.t[-1])
     prof = res.metadata["profile"]
     out = {
@@ -90,7 +92,13 @@ def main(argv=None) -> dict:
         "real_time_factor": sim_t / wall,
         "forward_wall_s": fwd,
         "ratio_to_forward": wall / fwd,
-        "pairs_wall_forward_s": [[w, f] for _, w, f in pairs],
+        "pairs_wall_forward_s": [[w, f] for _, w, f, _, _ in pairs],
+        # CPU time of every thread: the inverse's total work against the forward's (wall
+        # ratio >= this / the cores the inverse keeps busy)
+        "cpu_s": cpu,
+        "forward_cpu_s": fwd_cpu,
+        "cpu_ratio_to_forward": cpu / fwd_cpu,
+        "pairs_cpu_ratio": [c / fc for _, _, _, c, fc in pairs],
         "profile_s": prof,
         "n_elements": cfg.cable.n_elements,
         "threads": int(_core.parallel_threads(cfg.inverse.is1_threads)),
@@ -104,7 +112,8 @@ def main(argv=None) -> dict:
           f"{cfg.cable.n_elements}, {out['threads']} thread(s) "
           f"({'complete' if res.success else res.message})")
     print(f"inverse simulation wall {wall:.1f} s, real-time factor {sim_t / wall:.2f}; "
-          f"plain coupled forward run {fwd:.2f} s; ratio {wall / fwd:.1f}")
+          f"plain coupled forward run {fwd:.2f} s; ratio {wall / fwd:.1f} (CPU time "
+          f"{cpu:.1f} s against {fwd_cpu:.2f} s: {cpu / fwd_cpu:.1f})")
     tot = sum(prof.values())
     print("where the time goes: " + ", ".join(f"{k[:-2]} {v:.1f} s ({100 * v / tot:.0f} %)"
                                              for k, v in prof.items()))

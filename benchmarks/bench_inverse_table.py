@@ -50,14 +50,19 @@ def run_case(n: int, cores: int, extra: list[str]) -> dict:
 
 
 def table(cases: list[dict]) -> str:
-    rows = ["| N | cores | wall | real-time factor | × forward | setup / IS1 / IS2 / coupled "
-            "| sonar error RMS / max | load |",
-            "|---|---|---|---|---|---|---|---|"]
+    """The Markdown table: × forward is the median pair's wall ratio (every pair's in
+    brackets, the host's speed drifts), CPU × forward the median pair's ratio of CPU times
+    (every thread: the total work, which two cores can at best halve)."""
+    rows = ["| N | cores | wall | real-time factor | × forward (each pair) | CPU × forward "
+            "| setup / IS1 / IS2 / coupled | sonar error RMS / max | load |",
+            "|---|---|---|---|---|---|---|---|---|"]
     for c in cases:
         p = c["profile_s"]
         prof = " / ".join(f"{p[k]:.1f}" for k in ("setup_s", "is1_s", "is2_s", "coupled_s"))
+        each = ", ".join(f"{w / f:.2f}" for w, f in c["pairs_wall_forward_s"])
         rows.append(f"| {c['n_elements']} | {c['cores']} | {c['wall_s']:.1f} s | "
-                    f"{c['real_time_factor']:.1f} | {c['ratio_to_forward']:.1f} | {prof} s | "
+                    f"{c['real_time_factor']:.1f} | {c['ratio_to_forward']:.2f} ({each}) | "
+                    f"{c['cpu_ratio_to_forward']:.1f} | {prof} s | "
                     f"{c['sonar_error_rms_m']:.3f} / {c['sonar_error_max_m']:.3f} m | "
                     f"{c['load_before']:.1f}–{c['load_after']:.1f} |")
     return "\n".join(rows)
