@@ -102,3 +102,27 @@ def test_the_is1_thread_ends_when_the_run_is_interrupted_or_dropped(cfg, turn):
     del sim
     gc.collect()
     assert _no_is1_thread_within(5.0)
+
+
+def test_the_interpreter_exits_with_a_simulator_left_mid_run(tmp_path):
+    """The IS1 thread is not a daemon (it must not be killed inside a Rust call), so it
+    ends by itself when the main thread has ended: a program that leaves a simulator
+    mid-run, still referenced, exits at once and cleanly."""
+    import subprocess
+    import sys
+
+    script = tmp_path / "left.py"
+    script.write_text(
+        "import helitow\n"
+        "from helitow import inverse, maneuvers\n"
+        "SIM = inverse.InverseSimulator(helitow.load_config(), maneuvers.teardrop(),\n"
+        "                               duration=60.0)\n"
+        "SIM.step()\n"
+        "SIM.step()\n"
+        "print('left mid-run')\n")
+    t0 = time.monotonic()
+    done = subprocess.run([sys.executable, str(script)], capture_output=True, text=True,
+                          timeout=120)
+    assert done.returncode == 0, done.stderr
+    assert done.stdout.strip() == "left mid-run" and not done.stderr
+    assert time.monotonic() - t0 < 60.0
