@@ -11,7 +11,7 @@ import math
 
 import numpy as np
 
-__all__ = ["KT", "dcm_body_to_ned", "wrap_pi"]
+__all__ = ["KT", "cross3", "dcm_body_to_ned", "wrap_pi"]
 
 #: One knot [m/s] (1852 m per hour, exact).
 KT = 1852.0 / 3600.0
@@ -27,6 +27,15 @@ def dcm_body_to_ned(phi: float, theta: float, psi: float) -> np.ndarray:
         [ct * sp, sf * st * sp + cf * cp, cf * st * sp - sf * cp],
         [-st, sf * ct, cf * ct],
     ])
+
+
+def cross3(a, b) -> np.ndarray:
+    """a × b of two 3-vectors: the products and differences ``np.cross`` takes, in the same
+    order (so the same bits), without its general-shape overhead (about 2 µs against 15 to
+    45 µs; IS2 takes one for every SM1 flight)."""
+    a0, a1, a2 = float(a[0]), float(a[1]), float(a[2])
+    b0, b1, b2 = float(b[0]), float(b[1]), float(b[2])
+    return np.array([a1 * b2 - a2 * b1, a2 * b0 - a0 * b2, a0 * b1 - a1 * b0])
 
 
 def wrap_pi(angle: float) -> float:

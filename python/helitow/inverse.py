@@ -51,7 +51,7 @@ from .coupled import (
     simulate_coupled,
 )
 from .errors import ConfigError, InverseError, SimulationError
-from .frames import dcm_body_to_ned, wrap_pi
+from .frames import cross3, dcm_body_to_ned, wrap_pi
 from .heli import heli_model, trim_helicopter
 from .is1 import Is1, Is1Rhgn, Is1State, Is1Step, is1_solver, is1_step_size
 from .is1_depth import Is1Depth, embed_winch, winch_elements
@@ -175,7 +175,7 @@ class Is2:
     def hook_velocity(self, xh: np.ndarray) -> np.ndarray:
         """Inertial velocity of the suspension point (NED [m/s]) of an SM1 state."""
         t_ib = dcm_body_to_ned(*xh[6:9])
-        return t_ib @ (xh[0:3] + np.cross(xh[3:6], self.rjb))
+        return t_ib @ (xh[0:3] + cross3(xh[3:6], self.rjb))
 
     def fly(self, xh: np.ndarray, u: np.ndarray, tension, n_steps: int, every: int = 0):
         """SM1 from ``xh`` with constant controls: (final state, samples, failure)."""

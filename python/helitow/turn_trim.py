@@ -21,7 +21,7 @@ import numpy as np
 
 from .config import Config
 from .errors import ConfigError, TrimError
-from .frames import dcm_body_to_ned
+from .frames import cross3, dcm_body_to_ned
 from .heli import HeliTrim, trim_helicopter
 from .numerics import newton
 from .results import csv_text
@@ -490,7 +490,7 @@ def _hook_kinematics(config: Config, heli: HeliTrim) -> tuple[float, float]:
     x = heli.state
     rjb = heli_params(config).suspension_point
     t_ib = dcm_body_to_ned(*x[6:9])
-    v_hook = t_ib @ (x[0:3] + np.cross(x[3:6], rjb))
+    v_hook = t_ib @ (x[0:3] + cross3(x[3:6], rjb))
     return (float(np.linalg.norm(x[0:3]) / np.linalg.norm(v_hook)),
             float(math.atan2(v_hook[1], v_hook[0])))
 
