@@ -366,6 +366,12 @@ class Inverse:
     depth_control: str = _f("choice:none,wing,winch,altitude")
     is1_depth_weight: float = _f(">0")
 
+    @property
+    def sonar_guidance_on(self) -> bool:
+        """Whether IS1's targets are corrected by the coupled sonar's error (``guidance``
+        with ``sonar_guidance_gain`` > 0): only then does IS1 depend on the coupled model."""
+        return self.guidance and self.sonar_guidance_gain > 0.0
+
 
 @dataclass(frozen=True)
 class MissionLimits:

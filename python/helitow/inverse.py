@@ -505,7 +505,7 @@ class InverseSimulator:
         # guidance): the same steps from the same states, so the same answers to the bit
         self._is1_feed: _Is1Feed | None = None
         if (opt.is1_thread and self.n_steps > 0
-                and not (opt.guidance and opt.sonar_guidance_gain > 0.0)):
+                and not opt.sonar_guidance_on):
             self.profile["is1_wait_s"] = 0.0
             self._is1_feed = _Is1Feed(self.is1, self.is1_state, self.n_steps + self.lead,
                                       opt.dt, opt.is1_queue, self.profile)
@@ -844,7 +844,7 @@ class _Is1Feed:
     main thread has ended (interpreter exit)."""
 
     def __init__(self, is1, state: Is1State, n: int, dt: float, ahead: int, profile: dict):
-        self._queue: queue.Queue = queue.Queue(maxsize=max(ahead, 1))
+        self._queue: queue.Queue = queue.Queue(maxsize=ahead)
         self._stop = threading.Event()
         self._thread = threading.Thread(
             target=_is1_producer, args=(is1, state, n, dt, self._queue, self._stop, profile),

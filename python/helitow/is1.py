@@ -259,7 +259,7 @@ class _Horizon:
         self.xs_jac = _coarse_state(xs, n, mods.jac_stride)
         tgt_all, _, psi_d = man.sample(t + self.tau)
         self.tgt = tgt_all[:2, 1:].T.copy()  # (m, 2), at τ = δt, ..., H
-        if sonar_error is not None and opt.guidance and opt.sonar_guidance_gain > 0:
+        if sonar_error is not None and opt.sonar_guidance_on:
             self.tgt += (opt.sonar_guidance_gain * self.tau[1:, None]
                          * np.asarray(sonar_error)[None, :])
         self.c, self.s = np.cos(psi_d), np.sin(psi_d)
@@ -663,7 +663,7 @@ class Is1:
         ns = int(round(opt.dt / self.dt_sm2))
         n_hor = int(round(self.horizon / self.dt_sm2))
         tgt = man.sample(st.t + taus)[0][:2].T.copy()  # (m, 2)
-        if sonar_error is not None and opt.guidance:
+        if sonar_error is not None and opt.sonar_guidance_on:
             tgt += opt.sonar_guidance_gain * taus[:, None] * sonar_error[None, :]
         psi_d = man.sample(st.t + tau)[2]
         dpsi = psi_d - psi_d[0] if opt.turning_plan else np.zeros_like(tau)

@@ -205,7 +205,7 @@ class _Problem:
         self.npar = 3 * (self.k + 1)
         tgt, _, psi_d = man.sample(t + self.tau)
         self.tgt = tgt[:, 1:].T.copy()  # (m, 3)
-        if sonar_error is not None and opt.guidance and opt.sonar_guidance_gain > 0:
+        if sonar_error is not None and opt.sonar_guidance_on:
             self.tgt[:, :2] += (opt.sonar_guidance_gain * self.tau[1:, None]
                                 * np.asarray(sonar_error)[None, :2])
         self.w = np.array([1.0, 1.0, opt.is1_depth_weight])
