@@ -2,7 +2,10 @@
 (taken from the last residual integration, not integrated again); the prior flown ahead
 (its prediction exact on a linear residual, never accepted without an integration, the
 same answers with or without the background thread); the carried Jacobian turning with
-the heading as SM1 does."""
+the heading as SM1 does; IS2 loaded by IS1's tension of each δt of ΔT2, its prior the
+accepted flight flown on by δt (the same bits as flying it in full)."""
+
+import threading
 
 import helitow
 import numpy as np
@@ -180,3 +183,109 @@ def test_a_first_flight_on_a_guessed_v_com_gives_the_same_solve_or_a_converged_o
     assert fail is None
     assert np.abs(is2.hook_velocity(xf) - v_com).max() < cfg.inverse.tol_is2
     assert abs(xf[1] / np.linalg.norm(xf[:3]) * 10.0) < 1e-3
+
+
+def _schedule(t0, n):
+    """A tension schedule of ``n`` rows (one per δt) growing from ``t0``."""
+    return np.array([t0 + i * np.array([120.0, -80.0, 40.0]) for i in range(n)])
+
+
+def test_a_schedule_of_equal_rows_is_the_held_tension_flight_to_the_bit():
+    """SM1 with constant inputs is autonomous: flown row by row (one Rust call per δt) with
+    one tension repeated, it is the single flight with that tension, samples and all."""
+    cfg = helitow.load_config()
+    tow, tr = helitow.trim(cfg, 10.0)
+    is2 = Is2(cfg, tr.period)
+    t0 = np.asarray(tow.tension, float)
+    held = np.array([t0] * is2.n_seg)
+    for every in (0, is2.n_step):
+        a = is2.fly(tr.state, tr.controls, t0, is2.n_settle, every)
+        b = is2.fly(tr.state, tr.controls, held, is2.n_settle, every)
+        np.testing.assert_array_equal(a[0], b[0])
+        np.testing.assert_array_equal(a[1], b[1])
+    # and each row acts on its own δt: the first δt does not see the later rows
+    sched = _schedule(t0, is2.n_seg)
+    x_dt = is2.fly(tr.state, tr.controls, sched, is2.n_step)[0]
+    np.testing.assert_array_equal(x_dt, is2.fly(tr.state, tr.controls, t0, is2.n_step)[0])
+    assert not np.array_equal(is2.fly(tr.state, tr.controls, sched, is2.n_settle)[0],
+                              is2.fly(tr.state, tr.controls, t0, is2.n_settle)[0])
+
+
+def test_the_continued_prior_is_the_prior_flown_in_full_to_the_bit():
+    """The accepted flight, loaded by IS1's tension of each δt of ΔT2, went through the next
+    state at δt; flown on by one δt with the next schedule's last row, it is SM1 flown from
+    that state for ΔT2 with the next schedule (whose rows but the last are this one's from
+    the second on): the same RK4 steps, so the same prior at a third of the integration."""
+    cfg = helitow.load_config()
+    tow, tr = helitow.trim(cfg, 10.0)
+    is2 = Is2(cfg, tr.period)
+    assert is2.continues and is2.n_seg == 3
+    sched = _schedule(np.asarray(tow.tension, float), is2.n_seg + 1)
+    st = Is2State(t=0.0, xh=tr.state.copy(), uh=tr.controls.copy())
+    s2 = is2.step(st, np.array([10.3, 0.1, 0.0]), sched[:-1])
+    assert s2.x_end is not None
+    for column in (-1, 2):
+        cont = is2.continued_prior(s2, sched[1:], column)
+        full = is2.predict(s2.xh, s2.u, sched[1:], column)
+        np.testing.assert_array_equal(cont.f, full.f)
+        if column >= 0:
+            np.testing.assert_array_equal(cont.col, full.col)
+    # the solve's tolerance holds on SM1 flown independently with the schedule
+    xf, _, fail = is2.fly(tr.state, s2.u, sched[:-1], is2.n_settle)
+    assert fail is None
+    assert np.abs(is2.hook_velocity(xf) - [10.3, 0.1, 0.0]).max() < cfg.inverse.tol_is2
+
+
+def test_the_preview_load_saves_two_thirds_of_a_flight_per_step():
+    """Over 8 s of the teardrop, with IS2 loaded by IS1's tension of each δt ("preview")
+    each prior is the last flight flown on by δt; with the tension of t_k held ("held")
+    it is flown in full: the RK4 steps of SM1 per inverse step fall by about the two
+    thirds of a flight that the continuation saves, with the solve's integrations per step
+    about the same (the prediction as good)."""
+    steps = {}
+    evals = {}
+    orig = Is2.fly
+    lock = threading.Lock()  # (the worker flies too)
+
+    def counting(self, xh, u, tension, n_steps, every=0):
+        with lock:
+            counting.n += n_steps
+        return orig(self, xh, u, tension, n_steps, every)
+
+    cfg = helitow.load_config()
+    man = maneuvers.teardrop()
+    try:
+        Is2.fly = counting
+        for mode in ("preview", "held"):
+            counting.n = 0
+            res = inverse.inverse_simulate(cfg.replace(inverse={"is2_tension": mode}), man,
+                                           duration=8.0)
+            assert res.success
+            steps[mode] = counting.n
+            evals[mode] = res.arrays["is2_evals"][0, 1:].sum()
+    finally:
+        Is2.fly = orig
+    n_settle = Is2(cfg, helitow.trim(cfg, 10.0)[1].period).n_settle
+    saved = (steps["held"] - steps["preview"]) / n_settle / 40  # flights per step
+    assert abs(evals["preview"] - evals["held"]) <= 4
+    assert 0.5 < saved < 0.75, saved
+
+
+def test_the_attitude_references_are_sm1_over_the_first_dt_of_the_schedule():
+    """With feedback sub-steps, the attitude references are SM1 flown from the blended state
+    over δt with the controls found, loaded by the first δt's tension (the schedule's first
+    row), sampled at each sub-step: the accepted flight's own states there."""
+    cfg = helitow.load_config().replace(inverse={"feedback_substeps": 4})
+    sim = inverse.InverseSimulator(cfg, maneuvers.teardrop(), duration=1.0)
+    while sim.status == "running":
+        sim.step()
+    assert sim.status == "finished"
+    is2 = sim.is2
+    tension = np.array([sim._queue[0].tension] * is2.n_seg)
+    tension[1:] += 500.0  # (the later rows must not matter)
+    xh, u = sim.is2_state.xh, sim.is2_state.uh
+    refs = sim._attitude_references(xh, u, tension)
+    n = is2.n_step
+    _, smp, fail = is2.fly(xh, u, tension[0], n, n // 4)
+    assert fail is None and refs.shape == (5, xh.size)
+    np.testing.assert_array_equal(refs[1:, :8], smp[:, :8])

@@ -297,10 +297,13 @@ class Inverse:
     look-ahead times of IS1's sonar targets (multiples of dt, the largest settle_is1);
     is1_preview: IS1 runs settle_is2 ahead of IS2; is2_blend: fraction of the coupled
     rigid-body state blended into IS2's SM1 state per step; is2_ahead: IS2's next first
-    residual flown ahead in a background thread; is1_ahead: the next rhgn step's warm-start
-    prediction flown ahead in that thread (the same answers to the bit); is1_thread: IS1
-    in a thread of its own, up to is1_queue steps ahead of the step that takes them (not
-    with the sonar guidance; the same answers to the bit);
+    residual flown ahead in a background thread (the flight that found the last controls
+    continued by dt where it can be); is2_tension: IS2's load over settle_is2, "preview"
+    (IS1's tension at each dt of it) or "held" (IS1's tension at t_k throughout);
+    is1_ahead: the next rhgn step's warm-start prediction flown ahead in that thread (the
+    same answers to the bit); is1_thread: IS1 in a thread of its own, up to is1_queue steps
+    ahead of the step that takes them (not with the sonar guidance; the same answers to the
+    bit);
     is2_steps_per_passage: RK4 steps of IS2's SM1 per blade passage 2π/(4Ω);
     feedback_substeps: the feedback is recomputed this many times per step. is1_method:
     "seed" (the seed's kinematic update, §3.2) or "rhgn" (receding-horizon Gauss-Newton,
@@ -333,6 +336,7 @@ class Inverse:
     is2_steps_per_passage: int = _f("int>=1<=1000")
     is2_blend: float = _f("[0,1]")
     is2_ahead: bool = _f("bool")
+    is2_tension: str = _f("choice:preview,held")
     is1_ahead: bool = _f("bool")
     is1_thread: bool = _f("bool")
     is1_queue: int = _f("int>=1<=1000")

@@ -15,11 +15,12 @@ At each step t_k → t_k + δt:
    coupled model: IS2 is asked, at the end of its settling time, for the velocity the plan
    has then (the seed's v_J,des(t_k) is reached ΔT2 late).
 3. **IS2** (§3.3): the controls u_H such that SM1 (its own state, its rigid-body part pulled
-   the fraction ``is2_blend`` toward the coupled model's, loaded by the IS1 tension), flown
-   for ΔT2, has at its end the suspension-point inertial velocity v_com (eq. 3) and zero
-   sideslip: Newton–Raphson on 4 × 4, with a finite-difference Jacobian refreshed when
-   Broyden updates stop converging, started by a Newton step on the residual predicted by
-   the prior flown ahead in a worker thread (``is2_ahead``); then SM1 advances δt, giving
+   the fraction ``is2_blend`` toward the coupled model's, loaded by the IS1 tension of each
+   δt of ΔT2, ``is2_tension``), flown for ΔT2, has at its end the suspension-point inertial
+   velocity v_com (eq. 3) and zero sideslip: Newton–Raphson on 4 × 4, with a
+   finite-difference Jacobian refreshed when Broyden updates stop converging, started by a
+   Newton step on the residual predicted by the prior flown ahead in a worker thread
+   (``is2_ahead``: the last accepted flight flown on by δt); then SM1 advances δt, giving
    the reference attitude Φ_ref.
 4. **Feedback** (§3.4): Δu_Φ = K_Φ (Φ_ref − Φ) and Δu_r = K_r T_BI (r_J,ref − r_J),
    recomputed ``feedback_substeps`` times per step (Φ_ref along SM1, r_J,ref along the plan).
@@ -79,7 +80,8 @@ class Is2Prior:
     step, before the blend) with the controls ``u`` and the tension ``tension`` for ΔT2;
     ``f`` its end values (:meth:`Is2.end_of`: the residual without v_com), and for
     ``column`` ≥ 0 the end values' derivative ``col`` in that control (forward
-    difference, to refresh the Jacobian)."""
+    difference, to refresh the Jacobian). :meth:`Is2.continued_prior` makes it from the
+    accepted flight, :meth:`Is2.predict` by flying it."""
 
     xh: np.ndarray
     u: np.ndarray
@@ -93,14 +95,16 @@ class Is2Prior:
 class Is2First:
     """The first integration of a solve (:meth:`Is2.first_flight`): the controls ``u``,
     SM1's end values ``f`` (NaN if it failed) and state at δt ``x_dt``, the predicted end
-    values at the prior's controls ``f_pred`` (None: no prediction) and the Jacobian
-    ``jac`` carried to the state (None: none)."""
+    values at the prior's controls ``f_pred`` (None: no prediction), the Jacobian ``jac``
+    carried to the state (None: none) and SM1's state at ΔT2 ``x_end`` (None: not kept,
+    see :attr:`Is2.continues`)."""
 
     u: np.ndarray
     f: np.ndarray
     x_dt: np.ndarray | None
     f_pred: np.ndarray | None
     jac: np.ndarray | None
+    x_end: np.ndarray | None = None
 
 
 @dataclass
@@ -120,14 +124,16 @@ class Is2State:
 @dataclass
 class Is2Step:
     """One IS2 step: the controls ``u`` [rad], SM1's state ``xh`` at t + δt, the Jacobian
-    ``jac`` at the attitude ``jac_euler`` [rad] and the number of SM1 integrations
-    ``evals`` of the solve."""
+    ``jac`` at the attitude ``jac_euler`` [rad], the number of SM1 integrations ``evals``
+    of the solve, and SM1's state ``x_end`` at t + ΔT2 of the flight that found ``u``
+    (None: not kept), from which :meth:`Is2.continued_prior` continues."""
 
     u: np.ndarray
     xh: np.ndarray
     jac: np.ndarray
     evals: int
     jac_euler: np.ndarray | None = None
+    x_end: np.ndarray | None = None
 
     def next_state(self, t: float) -> Is2State:
         return Is2State(t=t, xh=self.xh, uh=self.u, jac=self.jac, jac_euler=self.jac_euler)
@@ -160,7 +166,8 @@ class Is2:
     convergence test is always on an integrated residual.
 
     Each residual integration also keeps SM1's state at δt, so the accepted controls'
-    step needs no integration of its own."""
+    step needs no integration of its own, and its state at ΔT2, so that the next step's
+    prior is that flight continued by δt (:meth:`continued_prior`)."""
 
     def __init__(self, config: Config, period: float):
         self.opt = config.inverse
@@ -169,6 +176,10 @@ class Is2:
         self.rjb = heli_params(config).suspension_point
         self.n_settle = int(round(self.opt.settle_is2 / self.dt_h))
         self.n_step = int(round(self.opt.dt / self.dt_h))
+        # a residual flight sampled every δt ends on a sample: its state at ΔT2 is kept,
+        # and it is loaded by IS1's tension of each δt of ΔT2 (n_seg rows)
+        self.continues = self.n_settle % self.n_step == 0
+        self.n_seg = self.n_settle // self.n_step if self.continues else 1
         # ∂f/∂(rigid-body state, tension) (4 × 15, body axes; see _sensitivities)
         self._sens: np.ndarray | None = None
 
@@ -178,10 +189,30 @@ class Is2:
         return t_ib @ (xh[0:3] + cross3(xh[3:6], self.rjb))
 
     def fly(self, xh: np.ndarray, u: np.ndarray, tension, n_steps: int, every: int = 0):
-        """SM1 from ``xh`` with constant controls: (final state, samples, failure)."""
-        run = self.model.simulate(xh, _core.Steps(self.dt_h, n_steps, every),
-                                  _core.HeliInputs(u, np.zeros(3), tension))
-        return run.x_final, run.samples, run.failure
+        """SM1 from ``xh`` with constant controls: (final state, samples, failure).
+        ``tension``: one force (NED [N]) for the whole flight, or a schedule (rows × 3),
+        row i from step i·n_step on, the last row to the end (``every`` must then divide
+        n_step: the samples keep one grid)."""
+        tension = np.asarray(tension, float)
+        if tension.ndim == 1:
+            run = self.model.simulate(xh, _core.Steps(self.dt_h, n_steps, every),
+                                      _core.HeliInputs(u, np.zeros(3), tension))
+            return run.x_final, run.samples, run.failure
+        if every and self.n_step % every:
+            raise ValueError(f"Is2.fly: samples every {every} steps do not divide the "
+                             f"{self.n_step} steps of a tension row")
+        x, parts, done, zero = xh, [], 0, np.zeros(3)
+        while done < n_steps:
+            row = tension[min(done // self.n_step, len(tension) - 1)]
+            last = done // self.n_step >= len(tension) - 1
+            n = n_steps - done if last else min(self.n_step, n_steps - done)
+            run = self.model.simulate(x, _core.Steps(self.dt_h, n, every),
+                                      _core.HeliInputs(u, zero, row))
+            parts.append(run.samples)
+            if run.failure is not None:
+                return run.x_final, np.concatenate(parts), run.failure
+            x, done = run.x_final, done + n
+        return x, np.concatenate(parts), None
 
     def end_of(self, xf: np.ndarray) -> np.ndarray:
         """The residual's end values of an SM1 state: the suspension point's NED velocity
@@ -195,11 +226,14 @@ class Is2:
         xf, smp, fail = self.fly(xh, u, tension, self.n_settle, every)
         return (np.full(4, np.nan) if fail is not None else self.end_of(xf)), smp
 
-    def predict(self, xh: np.ndarray, u: np.ndarray, tension, column: int = -1) -> Is2Prior:
+    def predict(self, xh: np.ndarray, u: np.ndarray, tension, column: int = -1,
+                f: np.ndarray | None = None) -> Is2Prior:
         """The :class:`Is2Prior` from ``xh`` with ``u`` and ``tension`` (``column`` ≥ 0:
-        with that Jacobian column). The first one also finds :meth:`_sensitivities`."""
+        with that Jacobian column; ``f``: its end values, known already). The first one
+        also finds :meth:`_sensitivities`."""
         tension = np.array(tension, float)
-        f = self.end_values(xh, u, tension)[0]
+        if f is None:
+            f = self.end_values(xh, u, tension)[0]
         self._sensitivities(xh, u, tension, f)
         col = None
         if column >= 0:
@@ -207,6 +241,21 @@ class Is2:
             uj[column] += _FD
             col = (self.end_values(xh, uj, tension)[0] - f) / _FD
         return Is2Prior(xh=xh, u=u, f=f, tension=tension, column=column, col=col)
+
+    def continued_prior(self, s2: Is2Step, tension, column: int = -1) -> Is2Prior:
+        """The next step's :class:`Is2Prior` from the step ``s2``, whose accepted flight
+        went from IS2's state at t through ``s2.xh`` at t + δt to ``s2.x_end`` at t + ΔT2
+        with the constant controls ``s2.u``, loaded by the rows of a schedule that
+        ``tension`` (rows × 3: the next step's) continues: its rows but the last are that
+        schedule's from the second on. That flight flown on by δt with the last row is
+        SM1 from ``s2.xh`` for ΔT2 with ``tension``, the same RK4 steps: the same bits as
+        :meth:`predict` at a third of the work."""
+        if s2.x_end is None:
+            raise ValueError("Is2.continued_prior: the step kept no state at ΔT2")
+        tension = np.atleast_2d(np.array(tension, float))
+        xf, _, fail = self.fly(s2.x_end, s2.u, tension[-1], self.n_step)
+        f = np.full(4, np.nan) if fail is not None else self.end_of(xf)
+        return self.predict(s2.xh, s2.u, tension, column, f)
 
     def _sensitivities(self, xh: np.ndarray, u: np.ndarray, tension, f) -> None:
         """Once: the end values' derivatives in the 12 rigid-body states and the tension
@@ -220,9 +269,9 @@ class Is2:
             xj = xh.copy()
             xj[j] += _FD
             sens[:, j] = (self.end_values(xj, u, tension)[0] - f) / _FD
-        for j in range(3):
+        for j in range(3):  # (a schedule's rows all changed: a uniform change)
             tj = tension.copy()
-            tj[j] += _FD_TENSION
+            tj[..., j] += _FD_TENSION
             sens[:, 12 + j] = (self.end_values(xh, u, tj)[0] - f) / _FD_TENSION
         t_ib = dcm_body_to_ned(*xh[6:9])
         sens[:3] = t_ib.T @ sens[:3]
@@ -232,7 +281,8 @@ class Is2:
     def predicted_end_values(self, st: Is2State, tension) -> np.ndarray:
         """The end values at the prior's controls from ``st`` with ``tension``, predicted:
         the prior's, plus the changes of the rigid-body states (the blend) and of the
-        tension since the prior times their sensitivities."""
+        tension since the prior (of a schedule: its rows' mean change) times their
+        sensitivities."""
         pr = st.prior
         if pr is None:
             raise ValueError("Is2.predicted_end_values: the state has no prior")
@@ -244,17 +294,28 @@ class Is2:
         sens = self._sens.copy()
         sens[:3] = t_ib @ sens[:3]
         sens[:, 12:] = sens[:, 12:] @ t_ib.T
-        return pr.f + sens @ np.concatenate([dx, np.asarray(tension, float) - pr.tension])
+        d_t = np.asarray(tension, float) - pr.tension
+        if d_t.ndim == 2:
+            d_t = d_t.mean(axis=0)
+        return pr.f + sens @ np.concatenate([dx, d_t])
+
+    def _kept(self, f: np.ndarray, smp, every: int):
+        """(SM1's state at δt, at ΔT2) of a residual flight sampled ``every`` steps (None
+        where not sampled or the flight failed)."""
+        if not every or not np.all(np.isfinite(f)):
+            return None, None
+        return smp[0].copy(), (smp[-1].copy() if self.continues else None)
 
     def _residual(self, st: Is2State, u, v_com, tension):
-        """(residual, SM1's state at δt or None): the velocity error at the end of ΔT2 and
-        the sideslip (scaled by 10) of SM1 flown from ``st`` with controls ``u``."""
+        """(residual, SM1's state at δt or None, at ΔT2 or None): the velocity error at
+        the end of ΔT2 and the sideslip (scaled by 10) of SM1 flown from ``st`` with
+        controls ``u``."""
         every = self.n_step if self.n_step <= self.n_settle else 0
         f, smp = self.end_values(st.xh, u, tension, every)
         if not np.all(np.isfinite(f)):
-            return f, None
-        x_dt = smp[0].copy() if every else None
-        return f - np.array([*v_com, 0.0]), x_dt
+            return f, None, None
+        x_dt, x_end = self._kept(f, smp, every)
+        return f - np.array([*v_com, 0.0]), x_dt, x_end
 
     def _jacobian(self, st: Is2State, u, r, v_com, tension) -> np.ndarray:
         jac = np.empty((4, 4))
@@ -307,11 +368,11 @@ class Is2:
             u = pr.u + self._newton_step(jac, f_pred - np.array([*v_com, 0.0]))
         every = self.n_step if self.n_step <= self.n_settle else 0
         f, smp = self.end_values(st.xh, u, tension, every)
-        x_dt = smp[0].copy() if every and np.all(np.isfinite(f)) else None
-        return Is2First(u=u, f=f, x_dt=x_dt, f_pred=f_pred, jac=jac)
+        x_dt, x_end = self._kept(f, smp, every)
+        return Is2First(u=u, f=f, x_dt=x_dt, f_pred=f_pred, jac=jac, x_end=x_end)
 
     def _start(self, st: Is2State, v_com, tension, first: Is2First | None):
-        """(u, residual, state at δt, Jacobian, evals) after the first integration
+        """(u, residual, state at δt, at ΔT2, Jacobian, evals) after the first integration
         (:meth:`first_flight`, or the one given, flown from ``st`` with ``tension``). With
         a prediction, the Jacobian is Broyden-updated on (prediction, integration); with
         no Jacobian, one is built."""
@@ -319,12 +380,12 @@ class Is2:
         u, jac = first.u, first.jac
         r = first.f - np.array([*v_com, 0.0])
         if jac is None:
-            return u, r, first.x_dt, self._jacobian(st, u, r, v_com, tension), 5
+            return u, r, first.x_dt, first.x_end, self._jacobian(st, u, r, v_com, tension), 5
         if first.f_pred is not None and st.prior is not None and np.all(np.isfinite(r)):
             du = u - st.prior.u
             if du @ du > 0.0:
                 jac = jac + np.outer(first.f - first.f_pred - jac @ du, du) / (du @ du)
-        return u, r, first.x_dt, jac, 1
+        return u, r, first.x_dt, first.x_end, jac, 1
 
     def step(self, st: Is2State, v_com: np.ndarray, tension: np.ndarray,
              first: Is2First | None = None) -> Is2Step:
@@ -332,7 +393,7 @@ class Is2:
         integration, flown already from ``st`` with ``tension``). Raises
         :class:`InverseError` if the Newton iteration does not converge."""
         opt = self.opt
-        u, r, x_dt, jac, evals = self._start(st, v_com, tension, first)
+        u, r, x_dt, x_end, jac, evals = self._start(st, v_com, tension, first)
         fresh = evals > 1
         for it in range(opt.max_iter_is2 + 1):  # (the last pass only tests the last update)
             if self._converged(r):
@@ -345,12 +406,12 @@ class Is2:
                                    "more than the controls give (check the margins), or a "
                                    "larger inverse.max_iter_is2 / settle_is2")
             du = self._newton_step(jac, r)
-            rn, xn = self._residual(st, u + du, v_com, tension)
+            rn, xn, xe = self._residual(st, u + du, v_com, tension)
             evals += 1
             if not np.all(np.isfinite(rn)) or np.linalg.norm(rn) > np.linalg.norm(r):
                 if fresh:
                     du *= 0.5
-                    rn, xn = self._residual(st, u + du, v_com, tension)
+                    rn, xn, xe = self._residual(st, u + du, v_com, tension)
                     evals += 1
                 else:
                     jac = self._jacobian(st, u, r, v_com, tension)
@@ -358,14 +419,16 @@ class Is2:
                     fresh = True
                     continue
             jac = jac + np.outer(rn - r - jac @ du, du) / (du @ du)
-            u, r, x_dt = u + du, rn, xn
+            u, r, x_dt, x_end = u + du, rn, xn, xe
         if x_dt is None:
+            x_end = None
             x_dt, _, fail = self.fly(st.xh, u, tension, self.n_step)
             if fail is not None:
                 raise InverseError(f"IS2 at t = {st.t:.1f} s: SM1 diverged", step="IS2",
                                    hint="SM1 blew up with the controls found: the maneuver "
                                    "may demand more than the helicopter gives")
-        return Is2Step(u=u, xh=x_dt, jac=jac, evals=evals, jac_euler=st.xh[6:9].copy())
+        return Is2Step(u=u, xh=x_dt, jac=jac, evals=evals, jac_euler=st.xh[6:9].copy(),
+                       x_end=x_end)
 
 
 # ----------------------------------------------------------------------- the loops
@@ -580,7 +643,7 @@ class InverseSimulator:
         # (queued after the prior, which the worker may still be flying: no wait for it)
         tick = time.perf_counter()
         st2 = self._blended_is2_state()
-        first = self._first_flight(st2, self._ahead)
+        first, first_tension = self._first_flight(st2, self._ahead)
         self.profile["is2_s"] += time.perf_counter() - tick
         # 1. IS1, up to t_k + ΔT2 (with the sonar guidance on the coupled sonar at t_k;
         #    without it, from IS1's own thread, which runs ahead)
@@ -598,17 +661,20 @@ class InverseSimulator:
                 self.is1_state = s1.next_state(opt.dt)
             self.profile["is1_s"] += time.perf_counter() - tick
         now, ahead = self._queue[0], self._queue[self.lead]
+        tension = self._tensions(0)
+        if first is not None and not np.array_equal(first_tension, tension):
+            first = None  # (flown with other tensions: not this solve's integration)
         # 2. guidance: the velocity J must have at t_k + ΔT2, corrected by the position error
         #    of the coupled model's J at t_k
         v_com = self._v_com(ahead.u, now.plan[1][0], ahead.plan[2][0][2])
-        # 3. IS2 with the IS1 tension, from its own state pulled toward the coupled model's
+        # 3. IS2 with the IS1 tensions over ΔT2, from its own state pulled toward the
+        #    coupled model's
         tick = time.perf_counter()
         if self._ahead is not None:
             st2.prior = wait(self._ahead)  # (the worker flew it before the first flight)
-        s2 = self.is2.step(st2, v_com, now.tension,
-                           None if first is None else wait(first))
-        refs = self._attitude_references(st2.xh, s2.u, now.tension)
-        self._ahead = self._fly_ahead(s2)
+        s2 = self.is2.step(st2, v_com, tension, None if first is None else wait(first))
+        refs = self._attitude_references(st2.xh, s2.u, tension)
+        self._ahead = self._fly_ahead(s2, tension)
         self.profile["is2_s"] += time.perf_counter() - tick
         # 4.-5. feedback on the coupled state, and the coupled model flies the step
         tick = time.perf_counter()
@@ -634,31 +700,47 @@ class InverseSimulator:
         vz = float(vz_plan) if self.depth_control == "altitude" else 0.0
         return np.array([*u_ahead, vz]) + self.gains.guidance * (rj_des - self.hook(self.x))
 
-    def _first_flight(self, st2: Is2State, prior: Future | None) -> Future | None:
-        """IS2's first integration (:meth:`Is2.first_flight`) submitted to the worker
-        before IS1 runs, when the step's tension is known (queued by the preview) and a
-        prior is being flown: v_com guessed with IS1's warm start (J's planned velocity at
-        t_k + ΔT2, which IS1 mostly keeps) in place of its answer. The worker takes the
-        prior when it comes to it: it flies its tasks in turn, the prior first, so the
-        main thread need not wait for the prior before IS1."""
-        if prior is None or not self._queue or self.lead < 1:
-            return None
+    def _tensions(self, offset: int) -> np.ndarray:
+        """IS2's load over ΔT2 from t_{k+offset}, one row per δt (:attr:`Is2.n_seg`): the
+        IS1 tension of each of its δt (``is2_tension = "preview"``: the queued steps'; past
+        the queue's end, its last one's) or of its first throughout ("held")."""
+        q, n = self._queue, self.is2.n_seg
+        if self.opt.is2_tension == "held":
+            return np.array([q[min(offset, len(q) - 1)].tension] * n, float)
+        return np.array([q[min(offset + i, len(q) - 1)].tension for i in range(n)], float)
+
+    def _first_flight(self, st2: Is2State, prior: Future | None):
+        """(future, tensions): IS2's first integration (:meth:`Is2.first_flight`)
+        submitted to the worker before IS1 runs, when the step's tensions are known
+        (queued by the preview) and a prior is being flown: v_com guessed with IS1's warm
+        start (J's planned velocity at t_k + ΔT2, which IS1 mostly keeps) in place of its
+        answer. The worker takes the prior when it comes to it: it flies its tasks in
+        turn, the prior first, so the main thread need not wait for the prior before
+        IS1."""
+        if prior is None or len(self._queue) < self.is2.n_seg or self.lead < 1:
+            return None, None
         now, last = self._queue[0], self._queue[-1]
         v_guess = self._v_com(self.is1_state.u, now.plan[1][0], last.plan[2][1][2])
-        return submit(_first_after, self.is2, st2, prior, v_guess, now.tension)
+        tension = self._tensions(0)
+        return submit(_first_after, self.is2, st2, prior, v_guess, tension), tension
 
-    def _fly_ahead(self, s2: Is2Step) -> Future | None:
-        """The next step's :class:`Is2Prior`, flown in the background while the coupled
-        model and IS1 run (with the next step's tension, queued by the preview; without it,
-        this step's). After a step that needed a Newton iteration, the prior also brings a
-        fresh Jacobian column, the columns taken in turn."""
+    def _fly_ahead(self, s2: Is2Step, tension: np.ndarray) -> Future | None:
+        """The next step's :class:`Is2Prior`, made in the background while the coupled
+        model and IS1 run, loaded by the next step's tensions (queued by the preview;
+        without it, this step's): the flight that found ``s2.u`` (with this step's
+        ``tension``) continued by δt (:meth:`Is2.continued_prior`) where it kept its state
+        at ΔT2 and the two schedules overlap, else flown from ``s2.xh``. After a step that
+        needed a Newton iteration, the prior also brings a fresh Jacobian column, the
+        columns taken in turn."""
         if not self.opt.is2_ahead:
             return None
-        tension = self._queue[1 if len(self._queue) > 1 else 0].tension
         column = -1
         if s2.evals > 1:
             column, self._ahead_column = self._ahead_column, (self._ahead_column + 1) % 4
-        return submit(self.is2.predict, s2.xh, s2.u, tension, column)
+        nxt = self._tensions(1)
+        if s2.x_end is not None and np.array_equal(nxt[:-1], tension[1:]):
+            return submit(self.is2.continued_prior, s2, nxt, column)
+        return submit(self.is2.predict, s2.xh, s2.u, nxt, column)
 
     def _fail(self, detail: str, step: str, residual: float | None, hint: str) -> None:
         self.status, self.message = "failed", f"stopped at t = {self.t:.1f} s: {detail}"
@@ -680,12 +762,13 @@ class InverseSimulator:
         return self.is2_state
 
     def _attitude_references(self, xh0: np.ndarray, u: np.ndarray, tension) -> np.ndarray:
-        """SM1's states along the step at each feedback sub-step (the attitude references)."""
+        """SM1's states along the step at each feedback sub-step (the attitude references),
+        loaded by the first δt's tension (``tension``'s first row)."""
         nsub = self.opt.feedback_substeps
         if nsub == 1:
             return xh0[None, :]
         n = int(round(self.opt.dt / self.is2.dt_h))
-        _, smp, _ = self.is2.fly(xh0, u, tension, n, n // nsub)
+        _, smp, _ = self.is2.fly(xh0, u, np.atleast_2d(tension)[0], n, n // nsub)
         refs = np.vstack([xh0[None, :], smp])
         psi = _HELI.index("heli.psi")
         refs[:, psi] = np.unwrap(refs[:, psi])
