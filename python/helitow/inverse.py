@@ -203,9 +203,9 @@ class Is2:
                              f"{self.n_step} steps of a tension row")
         x, parts, done, zero = xh, [], 0, np.zeros(3)
         while done < n_steps:
-            row = tension[min(done // self.n_step, len(tension) - 1)]
-            last = done // self.n_step >= len(tension) - 1
-            n = n_steps - done if last else min(self.n_step, n_steps - done)
+            i = done // self.n_step
+            row = tension[min(i, len(tension) - 1)]
+            n = n_steps - done if i >= len(tension) - 1 else min(self.n_step, n_steps - done)
             run = self.model.simulate(x, _core.Steps(self.dt_h, n, every),
                                       _core.HeliInputs(u, zero, row))
             parts.append(run.samples)
@@ -643,7 +643,7 @@ class InverseSimulator:
         # (queued after the prior, which the worker may still be flying: no wait for it)
         tick = time.perf_counter()
         st2 = self._blended_is2_state()
-        first, first_tension = self._first_flight(st2, self._ahead)
+        first = self._first_flight(st2, self._ahead)
         self.profile["is2_s"] += time.perf_counter() - tick
         # 1. IS1, up to t_k + ΔT2 (with the sonar guidance on the coupled sonar at t_k;
         #    without it, from IS1's own thread, which runs ahead)
@@ -661,9 +661,7 @@ class InverseSimulator:
                 self.is1_state = s1.next_state(opt.dt)
             self.profile["is1_s"] += time.perf_counter() - tick
         now, ahead = self._queue[0], self._queue[self.lead]
-        tension = self._tensions(0)
-        if first is not None and not np.array_equal(first_tension, tension):
-            first = None  # (flown with other tensions: not this solve's integration)
+        tension = self._tensions(0)  # (the first flight's: the refill only appended)
         # 2. guidance: the velocity J must have at t_k + ΔT2, corrected by the position error
         #    of the coupled model's J at t_k
         v_com = self._v_com(ahead.u, now.plan[1][0], ahead.plan[2][0][2])
@@ -709,20 +707,20 @@ class InverseSimulator:
             return np.array([q[min(offset, len(q) - 1)].tension] * n, float)
         return np.array([q[min(offset + i, len(q) - 1)].tension for i in range(n)], float)
 
-    def _first_flight(self, st2: Is2State, prior: Future | None):
-        """(future, tensions): IS2's first integration (:meth:`Is2.first_flight`)
-        submitted to the worker before IS1 runs, when the step's tensions are known
-        (queued by the preview) and a prior is being flown: v_com guessed with IS1's warm
+    def _first_flight(self, st2: Is2State, prior: Future | None) -> Future | None:
+        """IS2's first integration (:meth:`Is2.first_flight`) submitted to the worker
+        before IS1 runs, when the step's tensions are queued already (by the preview: the
+        queue's first n_seg steps, which IS1's refill leaves as they are) and a prior is
+        being flown: v_com guessed with IS1's warm
         start (J's planned velocity at t_k + ΔT2, which IS1 mostly keeps) in place of its
         answer. The worker takes the prior when it comes to it: it flies its tasks in
         turn, the prior first, so the main thread need not wait for the prior before
         IS1."""
         if prior is None or len(self._queue) < self.is2.n_seg or self.lead < 1:
-            return None, None
+            return None
         now, last = self._queue[0], self._queue[-1]
         v_guess = self._v_com(self.is1_state.u, now.plan[1][0], last.plan[2][1][2])
-        tension = self._tensions(0)
-        return submit(_first_after, self.is2, st2, prior, v_guess, tension), tension
+        return submit(_first_after, self.is2, st2, prior, v_guess, self._tensions(0))
 
     def _fly_ahead(self, s2: Is2Step, tension: np.ndarray) -> Future | None:
         """The next step's :class:`Is2Prior`, made in the background while the coupled
@@ -767,7 +765,7 @@ class InverseSimulator:
         nsub = self.opt.feedback_substeps
         if nsub == 1:
             return xh0[None, :]
-        n = int(round(self.opt.dt / self.is2.dt_h))
+        n = self.is2.n_step
         _, smp, _ = self.is2.fly(xh0, u, np.atleast_2d(tension)[0], n, n // nsub)
         refs = np.vstack([xh0[None, :], smp])
         psi = _HELI.index("heli.psi")
